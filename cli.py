@@ -20,6 +20,10 @@ from bt_synth import mdp as mdps
 from bt_runtime.spec import (
     Node, Tree, TreeError, from_tree_text, from_xml, model_id, select, to_tree_text, to_xml,
 )
+from bt_runtime.engine import describe as describe_tick
+from bt_runtime.engine import Engine
+from bt_runtime.mocks import run as run_mock
+from bt_runtime.mocks.table import TableMock, read_states
 from bt_synth import diff as diffs
 from bt_synth.build import Synthesis, synthesize
 from bt_synth.build import describe as describe_decisions
@@ -141,6 +145,30 @@ def _argument_parser() -> argparse.ArgumentParser:
     convert.add_argument("output", type=Path, metavar="OUT")
     convert.add_argument("--labels", type=Path, metavar="FILE")
     convert.set_defaults(run=_convert)
+
+    simulate = commands.add_parser(
+        "simulate", help="run a tree against a mock world, with BT.CPP's semantics",
+        description="Tick TREE (.xml or .tree) once per step against a mock and print the "
+                    "actions ticked at each step. --mock table replays world states from "
+                    "--states FILE: JSON lines {\"true_atoms\": [\"(atom ...)\", ...]}, "
+                    "the JSON that --json writes, or CSV with a column per atom.")
+    simulate.add_argument("tree", type=Path, metavar="TREE")
+    simulate.add_argument("--mock", choices=("table",), required=True)
+    simulate.add_argument("--states", type=Path, metavar="FILE",
+                          help="the world states, one per tick (for --mock table)")
+    simulate.add_argument("--hz", type=float, default=10.0,
+                          help="tick rate of the simulated clock (default 10)")
+    simulate.add_argument("--action-ticks", type=int, default=1, metavar="K",
+                          help="ticks each action runs: RUNNING K-1 times, then SUCCESS "
+                               "(default 1)")
+    simulate.add_argument("--trace", action="store_true",
+                          help="also print the status of every node ticked")
+    simulate.add_argument("--labels", type=Path, metavar="FILE",
+                          help="label map for abbreviated leaves (as for render)")
+    simulate.add_argument("--json", type=Path, metavar="FILE",
+                          help='write {"steps": [{"tick", "true_atoms", "actions", '
+                               '"status"}]}')
+    simulate.set_defaults(run=_simulate)
     return parser
 
 
@@ -752,6 +780,42 @@ def _convert(args: argparse.Namespace) -> int:
         shown = {form: abbreviation for abbreviation, form in labels.items()}
         _write_picture(args.output, to_dot(tree, shown))
     print(f"wrote {args.output}")
+    return 0
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    tree = _read_tree(args.tree, _read_labels(args.labels))
+    if args.states is None:
+        raise BtsynthError("btsynth simulate --mock table needs --states FILE")
+    try:
+        text = decode(args.states.read_bytes())
+    except OSError as error:
+        raise BtsynthError(f"{args.states}: cannot read: {error.strerror}") from None
+    mock = TableMock(read_states(text, str(args.states)), args.action_ticks)
+    engine = Engine(tree, mock.registry(tree), hz=args.hz, path=str(args.tree))
+    unknown = mock.unknown(tree)
+    if unknown:
+        shown = ", ".join(unknown[:5]) + (f" and {len(unknown) - 5} more"
+                                          if len(unknown) > 5 else "")
+        print(f"{args.states}: warning: no condition of the tree reads the predicate of "
+              f"{shown} (misspelt?)", file=sys.stderr)
+    steps = run_mock(engine, mock)
+    width = max(4, len(str(len(steps) - 1)))
+    print(f"{'tick':>{width}}  {'time':>7}  {'status':<7}  actions")
+    for step in steps:
+        actions = " ".join(step.actions) or "-"
+        print(f"{step.tick:>{width}}  {step.time:>5.1f} s  {step.status!s:<7}  {actions}")
+        if args.trace:
+            for line in describe_tick(step.record, engine.nodes):
+                print("    " + line)
+    counts: dict[str, int] = {}
+    for step in steps:
+        for action in step.actions:
+            counts[action] = counts.get(action, 0) + 1
+    summary = ", ".join(f"{a} ×{n}" for a, n in sorted(counts.items(), key=lambda x: -x[1]))
+    print(f"{len(steps)} ticks at {args.hz:g} Hz; {summary or 'no action ticked'}")
+    if args.json:
+        _write_json(args.json, {"steps": [step.as_json() for step in steps]})
     return 0
 
 

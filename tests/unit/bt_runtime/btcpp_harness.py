@@ -1,0 +1,119 @@
+"""Run one scripted tree in btsynth's engine and in BehaviorTree.CPP, logging every call.
+
+Leaves are scripted: a condition (model `C`) or a synchronous action (`A`) returns the
+next status of its script each time it is ticked; a stateful action (`S`) does so from
+`on_start` and `on_running`, and logs `on_halted`.  Scripts repeat when they run out.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from bt_runtime.engine import Engine, Leaf, Registry, Status, TickError
+from bt_runtime.spec import Node, Tree, to_xml
+
+MODELS = (("A", "Action"), ("C", "Condition"), ("S", "Action"))
+
+Log = list[tuple[str, str]]
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """Per tick, the root status (or "error") and the calls made; then the final halt's."""
+
+    ticks: tuple[tuple[str, tuple[tuple[str, str], ...]], ...]
+    halt: tuple[tuple[str, str], ...]
+
+
+def document(root: Node) -> Tree:
+    return Tree((("Main", root),), "Main", MODELS)
+
+
+BUDGET = 2_000  # leaf calls in one run: more means the tree loops within a tick
+
+
+class Runaway(Exception):
+    """A tick that never ends (a Repeat over a Sequence that yields, say)."""
+
+
+class Scripts:
+    def __init__(self, scripts: dict[str, list[str]]) -> None:
+        self.scripts, self.calls = scripts, {name: 0 for name in scripts}
+        self.log: Log = []
+        self.total = 0
+
+    def next(self, name: str, call: str) -> str:
+        self.total += 1
+        if self.total > BUDGET:
+            raise Runaway(name)
+        self.log.append((name, call))
+        script = self.scripts[name]
+        status = script[self.calls[name] % len(script)]
+        self.calls[name] += 1
+        return status
+
+
+def run_engine(root: Node, scripts: dict[str, list[str]], ticks: int,
+               exactly_once: bool) -> Outcome:
+    s = Scripts(scripts)
+
+    def call(kind: str) -> Callable[[Leaf], Status]:
+        return lambda leaf: Status(s.next(leaf.name, kind))
+
+    registry = Registry().condition("C", call("tick")).action("A", call("tick"))
+    registry.stateful_action("S", call("start"), call("running"),
+                             lambda leaf: s.log.append((leaf.name, "halted")))
+    engine = Engine(document(root), registry, trace=False)
+    results = []
+    for _ in range(ticks):
+        try:
+            status = str(engine.tick(exactly_once=exactly_once))
+        except TickError:
+            results.append(("error", tuple(s.log)))
+            return Outcome(tuple(results), ())
+        except Runaway:
+            results.append(("runaway", tuple(s.log)))
+            return Outcome(tuple(results), ())
+        results.append((status, tuple(s.log)))
+        s.log.clear()
+    engine.halt()
+    return Outcome(tuple(results), tuple(s.log))
+
+
+def run_btcpp(bt: object, root: Node, scripts: dict[str, list[str]], ticks: int,
+              exactly_once: bool) -> Outcome:
+    s = Scripts(scripts)
+    status_of = {name: getattr(bt.NodeStatus, name)  # type: ignore[attr-defined]
+                 for name in ("SUCCESS", "FAILURE", "RUNNING")}
+
+    def call(kind: str) -> Callable[[object], object]:
+        return lambda node: status_of[s.next(node.name(), kind)]  # type: ignore[attr-defined]
+
+    factory = bt.BehaviorTreeFactory()  # type: ignore[attr-defined]
+    factory.register_simple_condition("C", call("tick"))
+    factory.register_simple_action("A", call("tick"))
+    factory.register_simple_stateful_action(
+        "S", call("start"), call("running"),
+        lambda node: s.log.append((node.name(), "halted")))
+    tree = factory.create_tree_from_text(to_xml(document(root)))
+    results = []
+    for _ in range(ticks):
+        try:
+            status = tree.tick_exactly_once() if exactly_once else tree.tick_once()
+        except Exception as error:  # BT.CPP's LogicError, whatever the bindings make of it
+            runaway = s.total > BUDGET or "Runaway" in str(error)
+            results.append(("runaway" if runaway else "error", tuple(s.log)))
+            s.total = -BUDGET * 1000
+            s.log.clear()
+            return Outcome(tuple(results), ())
+        if s.total > BUDGET:  # the bindings report a callback's exception as FAILURE
+            results.append(("runaway", tuple(s.log)))
+            s.total = -BUDGET * 1000  # let the tree's destructor halt it quietly
+            return Outcome(tuple(results), ())
+        results.append((status.name, tuple(s.log)))
+        s.log.clear()
+    tree.halt_tree()
+    halt = tuple(s.log)
+    s.log = []  # the tree's destructor may halt again; that is not part of the run
+    return Outcome(tuple(results), halt)

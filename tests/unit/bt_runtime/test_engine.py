@@ -1,0 +1,202 @@
+"""The engine's semantics, case by case: what BT.CPP 4.8 does, written out by hand.
+
+(The differential test checks the same against BT.CPP itself; these say what is expected
+in words, and run without the bindings.)
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from bt_runtime.engine import (
+    FAILURE, RUNNING, SUCCESS, Engine, LoadError, Registry, Status, TickError, describe,
+)
+from bt_runtime.spec import Node, Tree, from_xml
+from btcpp_harness import run_engine
+
+R, S, F = "RUNNING", "SUCCESS", "FAILURE"
+
+
+def cond(name: str) -> Node:
+    return Node("C", "Condition", name)
+
+
+def act(name: str) -> Node:
+    return Node("A", "Action", name)
+
+
+def slow(name: str) -> Node:
+    return Node("S", "Action", name)
+
+
+def ctrl(tag: str, *children: Node, **ports: int) -> Node:
+    kind = "Decorator" if tag in ("Inverter", "ForceSuccess", "ForceFailure", "Repeat",
+                                  "RetryUntilSuccessful") else "Control"
+    return Node(tag, kind, "", children, tuple((k, str(v)) for k, v in ports.items()))
+
+
+def calls(root: Node, scripts: dict[str, list[str]], ticks: int,
+          exactly_once: bool = True) -> list[tuple[str, list[str]]]:
+    """Per tick: the root status and the calls, as "name.call" strings."""
+    outcome = run_engine(root, scripts, ticks, exactly_once)
+    rows = [(status, [f"{n}.{c}" for n, c in log]) for status, log in outcome.ticks]
+    return rows + [("halt", [f"{n}.{c}" for n, c in outcome.halt])]
+
+
+def test_sequence_resumes_the_running_child_without_re_ticking_the_ones_before() -> None:
+    tree = ctrl("Sequence", cond("c"), slow("a"))
+    assert calls(tree, {"c": [S, F], "a": [R, R, S]}, 3) == [
+        (R, ["c.tick", "a.start"]), (R, ["a.running"]), (S, ["a.running"]), ("halt", [])]
+
+
+def test_reactive_sequence_re_checks_and_halts_the_running_action() -> None:
+    tree = ctrl("ReactiveSequence", cond("c"), slow("a"))
+    assert calls(tree, {"c": [S, F], "a": [R]}, 2) == [
+        (R, ["c.tick", "a.start"]), (F, ["c.tick", "a.halted"]), ("halt", [])]
+
+
+def test_reactive_fallback_preempts_a_lower_priority_action() -> None:
+    tree = ctrl("ReactiveFallback", slow("high"), slow("low"))
+    assert calls(tree, {"high": [F, R], "low": [R]}, 2) == [
+        (R, ["high.start", "low.start"]), (R, ["high.start", "low.halted"]),
+        ("halt", ["high.halted"])]
+
+
+def test_fallback_without_reactivity_keeps_the_lower_priority_action() -> None:
+    tree = ctrl("Fallback", slow("high"), slow("low"))
+    assert calls(tree, {"high": [F, R], "low": [R]}, 2) == [
+        (R, ["high.start", "low.start"]), (R, ["low.running"]), ("halt", ["low.halted"])]
+
+
+def test_sequence_with_memory_retries_the_failed_child_not_the_first() -> None:
+    tree = ctrl("SequenceWithMemory", act("a"), act("b"))
+    # BT.CPP yields after each child that finished at once, asking to be ticked again.
+    assert calls(tree, {"a": [S], "b": [F, S]}, 4) == [
+        (R, ["a.tick"]), (F, ["b.tick"]), (S, ["b.tick"]), (R, ["a.tick"]), ("halt", [])]
+
+
+def test_sequence_with_memory_finishes_in_one_tick_once_woken() -> None:
+    tree = ctrl("SequenceWithMemory", act("a"), act("b"))
+    assert calls(tree, {"a": [S], "b": [S]}, 1, exactly_once=False) == [
+        (S, ["a.tick", "b.tick"]), ("halt", [])]
+
+
+def test_parallel_counts_from_the_end_and_halts_the_rest() -> None:
+    # success_count=-1: all must succeed; one failure (failure_count=1) ends it.
+    tree = ctrl("Parallel", slow("a"), slow("b"), success_count=-1, failure_count=1)
+    assert calls(tree, {"a": [R, F], "b": [R]}, 2) == [
+        (R, ["a.start", "b.start"]), (F, ["a.running", "b.halted"]), ("halt", [])]
+
+
+def test_parallel_does_not_re_tick_finished_children() -> None:
+    tree = ctrl("Parallel", act("a"), slow("b"), success_count=2, failure_count=2)
+    assert calls(tree, {"a": [S], "b": [R, R, S]}, 3) == [
+        (R, ["a.tick", "b.start"]), (R, ["b.running"]), (S, ["b.running"]), ("halt", [])]
+
+
+def test_parallel_fails_when_success_is_out_of_reach() -> None:
+    tree = ctrl("Parallel", act("a"), act("b"), act("c"), success_count=3, failure_count=3)
+    assert calls(tree, {"a": [F], "b": [S], "c": [S]}, 1)[0] == (F, ["a.tick"])
+
+
+def test_decorators() -> None:
+    assert calls(ctrl("Inverter", cond("c")), {"c": [S]}, 1)[0] == (F, ["c.tick"])
+    assert calls(ctrl("ForceSuccess", act("a")), {"a": [F]}, 1)[0] == (S, ["a.tick"])
+    assert calls(ctrl("ForceFailure", slow("a")), {"a": [R, S]}, 2)[:2] == [
+        (R, ["a.start"]), (F, ["a.running"])]
+
+
+def test_repeat_runs_one_cycle_per_tick_unless_woken() -> None:
+    tree = ctrl("Repeat", act("a"), num_cycles=3)
+    assert [s for s, _ in calls(tree, {"a": [S]}, 3)] == [R, R, S, "halt"]
+    assert calls(tree, {"a": [S]}, 1, exactly_once=False)[0] == (S, ["a.tick"] * 3)
+    assert calls(tree, {"a": [S, F]}, 2)[1] == (F, ["a.tick"])
+
+
+def test_retry_until_successful() -> None:
+    tree = ctrl("RetryUntilSuccessful", act("a"), num_attempts=2)
+    assert calls(tree, {"a": [F]}, 1, exactly_once=False)[0] == (F, ["a.tick"] * 2)
+    assert calls(tree, {"a": [F, S]}, 1, exactly_once=False)[0] == (S, ["a.tick"] * 2)
+
+
+def test_halting_reaches_running_descendants_in_tick_order() -> None:
+    tree = ctrl("Parallel", ctrl("Sequence", slow("a")), ctrl("Inverter", slow("b")),
+                success_count=2, failure_count=2)
+    assert calls(tree, {"a": [R], "b": [R]}, 1)[-1] == ("halt", ["a.halted", "b.halted"])
+
+
+def test_the_trace_lists_every_ticked_node_in_tick_order() -> None:
+    tree = Tree((("T", ctrl("Fallback", ctrl("Sequence", cond("c"), act("a")), act("b"))),),
+                "T", (("A", "Action"), ("C", "Condition")))
+    registry = Registry().condition("C", lambda leaf: False).action("A", lambda leaf: SUCCESS)
+    engine = Engine(tree, registry)
+    record = engine.record(engine.tick())
+    assert record.status is SUCCESS and record.tick == 0 and record.time == 0.0
+    assert describe(record, engine.nodes) == [
+        "Fallback: SUCCESS", "  Sequence: FAILURE", "    c: FAILURE", "  b: SUCCESS"]
+    assert [leaf.name for leaf in engine.ticked_actions()] == ["b"]
+    engine.tick()
+    assert engine.now == pytest.approx(0.2)
+
+
+def test_leaves_see_the_simulated_clock() -> None:
+    tree = Tree((("T", Node("Clock", "Condition", "c")),), "T", (("Clock", "Condition"),))
+    seen: list[float] = []
+    engine = Engine(tree, Registry().condition("Clock", lambda leaf: seen.append(leaf.now)
+                                               is None), hz=4)
+    engine.run(3)
+    assert seen == [0.0, 0.25, 0.5]
+
+
+def test_subtrees_are_expanded() -> None:
+    tree = from_xml("""<root BTCPP_format="4">
+      <BehaviorTree ID="Main"><Sequence><SubTree ID="Sub"/><AlwaysSuccess/></Sequence>
+      </BehaviorTree>
+      <BehaviorTree ID="Sub"><Inverter><AlwaysFailure/></Inverter></BehaviorTree></root>""")
+    assert tree.main == "Main"
+    assert Engine(tree, Registry()).tick() is SUCCESS
+
+
+def test_an_unregistered_leaf_is_a_load_error_with_its_id_and_line() -> None:
+    tree = from_xml("""<root BTCPP_format="4">
+      <BehaviorTree ID="Main">
+        <Sequence>
+          <IsChildNear name="near"/>
+        </Sequence>
+      </BehaviorTree></root>""", "t.xml")
+    with pytest.raises(LoadError) as error:
+        Engine(tree, Registry(), path="t.xml")
+    assert str(error.value) == ("t.xml:4: error: leaf 'IsChildNear' ('near') is not "
+                                "registered: bind it to a callable")
+
+
+def test_unsupported_nodes_and_bad_ports_are_load_errors() -> None:
+    with pytest.raises(LoadError, match="IfThenElse is not supported"):
+        Engine(Tree((("T", ctrl("IfThenElse", act("a"))),), "T"),
+               Registry().action("A", lambda leaf: SUCCESS))
+    with pytest.raises(LoadError, match="can never be reached"):
+        Engine(Tree((("T", ctrl("Parallel", act("a"), success_count=2)),), "T"),
+               Registry().action("A", lambda leaf: SUCCESS))
+    with pytest.raises(LoadError, match="is not an integer"):
+        Engine(Tree((("T", Node("Repeat", "Decorator", "", (act("a"),),
+                                (("num_cycles", "{n}"),))),), "T"),
+               Registry().action("A", lambda leaf: SUCCESS))
+    with pytest.raises(LoadError, match="is a Condition, but it is bound to an action"):
+        Engine(Tree((("T", cond("c")),), "T"), Registry().action("C", lambda leaf: SUCCESS))
+
+
+def test_a_synchronous_action_must_not_return_running() -> None:
+    engine = Engine(Tree((("T", act("a")),), "T"), Registry().action("A", lambda leaf: RUNNING))
+    with pytest.raises(TickError, match="returns SUCCESS or FAILURE, not RUNNING"):
+        engine.tick()
+
+
+def test_a_condition_returning_nothing_is_an_error() -> None:
+    engine = Engine(Tree((("T", cond("c")),), "T"), Registry().condition("C", lambda leaf: None))  # type: ignore[arg-type,return-value]
+    with pytest.raises(TickError, match="not None"):
+        engine.tick()
+
+
+def test_status_names_are_btcpp_s() -> None:
+    assert [str(s) for s in Status] == ["IDLE", "RUNNING", "SUCCESS", "FAILURE"]
+    assert FAILURE is Status("FAILURE")
