@@ -132,3 +132,15 @@ def test_readme_example(command: str, shown: list[str], monkeypatch: pytest.Monk
     actual = capsys.readouterr().out.rstrip("\n").split("\n")
     pattern = "\n".join(".*?" if line.strip() == "..." else re.escape(line) for line in shown)
     assert re.fullmatch(pattern, "\n".join(actual), re.DOTALL), "\n".join(actual)
+
+
+def test_readme_python_examples(monkeypatch: pytest.MonkeyPatch,
+                                capsys: pytest.CaptureFixture[str]) -> None:
+    """The README's ```python blocks run, and print what their `# prints:` comments say."""
+    monkeypatch.chdir(ROOT)
+    blocks = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.DOTALL)
+    assert blocks
+    for block in blocks:
+        exec(compile(block, "README.md", "exec"), {})
+        expected = re.findall(r"# prints: (.*)", block)
+        assert capsys.readouterr().out.splitlines() == expected
