@@ -23,8 +23,8 @@ bt = pytest.importorskip("behaviortreepy")
 CONTROLS = ["Sequence", "Fallback", "ReactiveSequence", "ReactiveFallback",
             "SequenceWithMemory", "Parallel"]
 DECORATORS = ["Inverter", "ForceSuccess", "ForceFailure", "Repeat", "RetryUntilSuccessful"]
-EXAMPLES = int(os.environ.get("BTSYNTH_DIFFERENTIAL_EXAMPLES", "500"))
-SEEDS = int(os.environ.get("BTSYNTH_DIFFERENTIAL_SEEDS", "300"))
+EXAMPLES = int(os.environ.get("BTSYNTH_DIFFERENTIAL_EXAMPLES", "1000"))
+SEEDS = int(os.environ.get("BTSYNTH_DIFFERENTIAL_SEEDS", "500"))
 
 shapes = st.recursive(
     st.sampled_from(["C", "A", "S"]),

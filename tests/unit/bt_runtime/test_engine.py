@@ -200,3 +200,45 @@ def test_a_condition_returning_nothing_is_an_error() -> None:
 def test_status_names_are_btcpp_s() -> None:
     assert [str(s) for s in Status] == ["IDLE", "RUNNING", "SUCCESS", "FAILURE"]
     assert FAILURE is Status("FAILURE")
+
+
+GROOT2 = """<?xml version="1.0" encoding="UTF-8"?>
+<root BTCPP_format="4">
+  <BehaviorTree ID="Approach">
+    <ReactiveFallback>
+      <IsNear/>
+      <MoveTo goal="{target}" _uid="7"/>
+    </ReactiveFallback>
+  </BehaviorTree>
+  <BehaviorTree ID="MainTree" _description="saved by Groot2">
+    <Sequence>
+      <CheckBattery name="battery_ok"/>
+      <SubTree ID="Approach" _autoremap="true"/>
+    </Sequence>
+  </BehaviorTree>
+  <!-- Description of Node Models (used by Groot) -->
+  <TreeNodesModel>
+    <Condition ID="CheckBattery" editable="true"/>
+    <Condition ID="IsNear"/>
+    <Action ID="MoveTo"><input_port name="goal"/></Action>
+  </TreeNodesModel>
+</root>
+"""
+
+
+def test_a_groot2_saved_file_runs() -> None:
+    tree = from_xml(GROOT2, "groot.xml")
+    assert tree.main == "MainTree"  # inferred: the tree no SubTree refers to
+    near = [False, False, True]
+    log: list[str] = []
+    registry = (Registry()
+                .condition("CheckBattery", lambda leaf: True)
+                .condition("IsNear", lambda leaf: near[engine.ticks])
+                .stateful_action("MoveTo", lambda leaf: log.append(leaf.ports["goal"]) or RUNNING,
+                                 lambda leaf: RUNNING, lambda leaf: log.append("halted")))
+    engine = Engine(tree, registry, path="groot.xml")
+    assert [r.status for r in engine.run(3)] == [RUNNING, RUNNING, SUCCESS]
+    assert log == ["{target}", "halted"]  # reactive: MoveTo halted once the robot is near
+    del registry.bindings["IsNear"]
+    with pytest.raises(LoadError, match=r"groot.xml:5: error: leaf 'IsNear' is not registered"):
+        Engine(tree, registry, path="groot.xml")
