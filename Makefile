@@ -18,6 +18,7 @@ demo: install
 	mkdir -p out
 	$(BIN)/btsynth compile domains/gobot.ppddl -o out/gobot.xml --report out/gobot.json
 	$(BIN)/btsynth compile domains/gobot.ppddl --stop-after tree
+	$(BIN)/btsynth simulate out/gobot.xml --mock table --states domains/gobot_session.jsonl
 
 test: install
 	$(BIN)/python -m pytest -q
