@@ -54,6 +54,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("btsynth: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # `btsynth … | head`: stop quietly, as other tools do
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
 
 
 def _argument_parser() -> argparse.ArgumentParser:
@@ -99,6 +102,10 @@ def _argument_parser() -> argparse.ArgumentParser:
                           help="keep the solver's action in every state (no tie freedom)")
     compile_.add_argument("--no-reorder", action="store_true",
                           help="keep the root's children in action order")
+    compile_.add_argument("--reactive", action="store_true",
+                          help="build of ReactiveFallback / ReactiveSequence: conditions "
+                               "re-checked every tick, a RUNNING action that no longer "
+                               "applies halted")
     compile_.add_argument("--stop-after", choices=("ground", "mdp", "simplify", "tree"),
                           help="print that stage as canonical text and stop")
     compile_.set_defaults(run=_compile)
@@ -531,7 +538,7 @@ def _compile(args: argparse.Namespace) -> int:
     domain, mdp, solution = solved
     tree_id = model_id(domain.name)
     synthesis = synthesize(mdp, solution, ties=not args.no_ties, reorder=not args.no_reorder,
-                           tree_id=tree_id)
+                           tree_id=tree_id, reactive=args.reactive)
     clock.stages["simplify+tree"] = synthesis.seconds["search"]
     clock.stages["verify"] = synthesis.seconds["verify"]
     clock.last = time.perf_counter()
@@ -557,11 +564,21 @@ def _compile(args: argparse.Namespace) -> int:
             "children": [mdp.grounding.actions[c.action].text for c in synthesis.children],
             "ties_used": [mdp.true_atoms(s) for s in synthesis.ties_used],
             "verified": True,
-            "assumes": "actions report RUNNING or SUCCESS, never FAILURE",
+            "assumes": _assumption(synthesis),
             "goal": _goal_mode(mdp),
         })  # no timings: the same input gives a byte-identical report
         _write_json(args.report, report)
     return 0
+
+
+def _assumption(synthesis: Synthesis) -> str:
+    if synthesis.tree.root.tag.startswith("Reactive"):
+        return ("the tree assumes its actions report RUNNING or SUCCESS, never FAILURE; it "
+                "re-checks its conditions every tick and halts a RUNNING action that no "
+                "longer applies")
+    return ("the tree assumes its actions report RUNNING or SUCCESS, never FAILURE; a "
+            "RUNNING action runs until it finishes before the tree decides again "
+            "(--reactive re-decides every tick)")
 
 
 def _goal_mode(mdp: mdps.MDP) -> str:
@@ -586,11 +603,14 @@ def _print_compiled(mdp: mdps.MDP, solution: Solution, synthesis: Synthesis,
     kinds = ", ".join(f"{v} {k}" for k, v in sorted(counts.items()) if k != "total")
     print(f"tree: {synthesis.nodes} nodes ({kinds}); {len(synthesis.children)} children of "
           f"the root")
+    if not synthesis.children:
+        print("note: the policy acts in no state (every state is terminal or a dead end): "
+              "the tree is a Fallback over AlwaysFailure")
     print(f"states with several optimal actions: {len(solution.ties)}; ties used to shrink "
           f"the tree: {len(synthesis.ties_used)}")
     print(f"verified: in all {acting:,} states where the policy acts, the tree selects an "
           f"optimal action")
-    print("note: the tree assumes its actions report RUNNING or SUCCESS, never FAILURE")
+    print(f"note: {_assumption(synthesis)}")
     print(f"time: {clock.text()}")
 
 

@@ -356,6 +356,8 @@ def select(root: Node, holds: Callable[[Node], bool]
     def tick(node: Node, first: int) -> tuple[str, Node | None]:
         if node.kind == "Condition":
             result: tuple[str, Node | None] = ("SUCCESS" if holds(node) else "FAILURE", None)
+        elif node.tag in ("AlwaysSuccess", "AlwaysFailure"):
+            result = ("SUCCESS" if node.tag == "AlwaysSuccess" else "FAILURE", None)
         elif node.kind == "Action":
             result = ("RUNNING", node)
         elif node.tag == "Inverter":

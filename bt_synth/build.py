@@ -21,7 +21,9 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 
-from bt_runtime.spec import Node, Tree, TreeError, control, leaf, model_id, select
+from bt_runtime.spec import (
+    BUILTIN_LEAVES, Node, Tree, TreeError, control, leaf, model_id, select,
+)
 from bt_synth.mdp import MDP
 from bt_synth.simplify import TRUE, Cube, Memo, minimize
 from bt_synth.solve import Solution
@@ -54,12 +56,16 @@ class Synthesis:
 
 
 def synthesize(mdp: MDP, solution: Solution, ties: bool = True, reorder: bool = True,
-               tree_id: str = "MainTree", budget: float = 10.0) -> Synthesis:
-    """The smallest tree found that implements an optimal policy of `mdp`; verified."""
+               tree_id: str = "MainTree", budget: float = 10.0,
+               reactive: bool = False) -> Synthesis:
+    """The smallest tree found that implements an optimal policy of `mdp`; verified.
+
+    `reactive` builds it of ReactiveFallback / ReactiveSequence, so that conditions are
+    re-checked every tick and a RUNNING action that no longer applies is halted."""
     started = time.perf_counter()
     search = _Search(mdp, solution, ties, budget)
     order, children = search.best_order(reorder)
-    tree = to_tree(mdp, children, tree_id)
+    tree = to_tree(mdp, children, tree_id, reactive)
     searched = time.perf_counter()
     chosen = verify(tree, mdp, solution)
     ties_used = tuple(s for s, a in enumerate(chosen)
@@ -242,22 +248,30 @@ def _child_nodes(cover: tuple[Cube, ...]) -> int:
     return sum(1 for _ in _child(cover, Node("a", "Action"), lambda v: placeholder).walk())
 
 
-def to_tree(mdp: MDP, children: Sequence[Child], tree_id: str = "MainTree") -> Tree:
-    """The root Fallback over the children, with BT.CPP model IDs and PPDDL names."""
+def to_tree(mdp: MDP, children: Sequence[Child], tree_id: str = "MainTree",
+            reactive: bool = False) -> Tree:
+    """The root Fallback over the children, with BT.CPP model IDs and PPDDL names; with
+    `reactive`, the root and the Sequences that end in an action are the Reactive kinds
+    (the Fallbacks and Sequences of conditions alone behave alike either way)."""
     g = mdp.grounding
     taken: dict[str, str] = {}
     atoms = ["(" + " ".join(a) + ")" for a in g.atoms]
     conditions = {v: leaf("Condition", model_id(text, taken), text)
                   for v, text in enumerate(atoms)}
     actions = {a.text: leaf("Action", model_id(a.text, taken), a.text) for a in g.actions}
-    nodes = [_child(c.cover, actions[g.actions[c.action].text], conditions.__getitem__)
-             for c in children]
-    root = control("Fallback", *nodes)
-    used = sorted({(n.tag, n.kind) for n in root.walk() if n.is_leaf})
+    sequence = "ReactiveSequence" if reactive else "Sequence"
+    nodes = [_child(c.cover, actions[g.actions[c.action].text], conditions.__getitem__,
+                    sequence) for c in children]
+    if not nodes:  # the policy acts nowhere: a valid tree that does nothing
+        nodes = [leaf("Action", "AlwaysFailure", "")]
+    root = control("ReactiveFallback" if reactive else "Fallback", *nodes)
+    used = sorted({(n.tag, n.kind) for n in root.walk() if n.is_leaf
+                   and n.tag not in BUILTIN_LEAVES})
     return Tree(((tree_id, root),), tree_id, tuple(used))
 
 
-def _child(cover: tuple[Cube, ...], action: Node, condition: Callable[[int], Node]) -> Node:
+def _child(cover: tuple[Cube, ...], action: Node, condition: Callable[[int], Node],
+           sequence: str = "Sequence") -> Node:
     """One child of the root: conditions, then the action; common literals factored."""
 
     def literal(variable: int, positive: bool) -> Node:
@@ -270,12 +284,12 @@ def _child(cover: tuple[Cube, ...], action: Node, condition: Callable[[int], Nod
     common = sorted(set.intersection(*literal_sets))
     head = [literal(v, p) for v, p in common]
     if len(cover) == 1:
-        return control("Sequence", *head, action)
+        return control(sequence, *head, action)
     options = []
     for literals in literal_sets:
         rest = [literal(v, p) for v, p in sorted(literals - set(common))]
         options.append(rest[0] if len(rest) == 1 else control("Sequence", *rest))
-    return control("Sequence", *head, control("Fallback", *options), action)
+    return control(sequence, *head, control("Fallback", *options), action)
 
 
 # ---------------------------------------------------------------- verification

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from bt_runtime.spec import to_xml
-from bt_synth.build import verify
+from bt_synth.build import synthesize, verify
 from compiled import REFERENCE_CASES, Compiled, compile_text, gobot, reference_case
 
 bt = pytest.importorskip("behaviortreepy")
@@ -74,3 +74,60 @@ def test_a_small_model_in_btcpp() -> None:
 @pytest.mark.parametrize("semantics", ["reference", "default"])
 def test_reference_cases_in_btcpp(case: str, semantics: str, corpus: Path) -> None:
     check(reference_case(corpus.parent, case, semantics))
+
+
+NOTHING_APPLIES = """(define (domain idle) (:predicates (a) (b))
+  (:action act :precondition (a) :effect (b)))"""
+
+
+def test_a_tree_that_does_nothing_still_loads_in_btcpp() -> None:
+    compiled = compile_text("idle", NOTHING_APPLIES)  # (a) never holds: no action applies
+    assert [n.tag for n in compiled.synthesis.tree.root.walk()] == ["Fallback",
+                                                                    "AlwaysFailure"]
+    check(compiled)
+    tree = bt.BehaviorTreeFactory().create_tree_from_text(to_xml(compiled.synthesis.tree))
+    assert tree.tick_exactly_once() == bt.NodeStatus.FAILURE
+
+
+def test_a_reactive_tree_preempts_running_actions_in_btcpp() -> None:
+    # Actions stay RUNNING; the world moves through every state, one per tick: BT.CPP must
+    # run the verifier's action in each, halting the previous one when it changes.
+    base = gobot()
+    synthesis = synthesize(base.mdp, base.solution, reactive=True)
+    expected = verify(synthesis.tree, base.mdp, base.solution)
+    names = [a.text for a in base.mdp.grounding.actions]
+    state: dict[str, set[str]] = {"true": set()}
+    log: list[tuple[str, str]] = []
+    factory = bt.BehaviorTreeFactory()
+    for model_id, kind in synthesis.tree.models:
+        if kind == "Condition":
+            factory.register_simple_condition(
+                model_id, lambda node: bt.NodeStatus.SUCCESS if node.name() in state["true"]
+                else bt.NodeStatus.FAILURE)
+        else:
+            def start(node: object) -> object:
+                log.append(("start", node.name()))  # type: ignore[attr-defined]
+                return bt.NodeStatus.RUNNING
+
+            def running(node: object) -> object:
+                log.append(("running", node.name()))  # type: ignore[attr-defined]
+                return bt.NodeStatus.RUNNING
+
+            factory.register_simple_stateful_action(
+                model_id, start, running,
+                lambda node: log.append(("halted", node.name())))
+    tree = factory.create_tree_from_text(to_xml(synthesis.tree))
+    previous = None
+    for s in range(base.mdp.n_states):
+        state["true"] = set(base.mdp.true_atoms(s))
+        log.clear()
+        assert tree.tick_exactly_once() == bt.NodeStatus.RUNNING
+        action = names[expected[s]]  # type: ignore[index]
+        if previous is None:
+            assert log == [("start", action)]
+        elif previous == action:
+            assert log == [("running", action)]
+        else:
+            assert ("start", action) in log and ("halted", previous) in log
+        previous = action
+    tree.halt_tree()

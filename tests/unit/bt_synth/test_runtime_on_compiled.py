@@ -7,6 +7,8 @@ exactly the action the verifier expects (and the policy's action where it acts).
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -15,7 +17,7 @@ from hypothesis import given, settings
 import cli
 from bt_runtime.mocks import simulate
 from bt_runtime.mocks.table import TableMock
-from bt_synth.build import verify
+from bt_synth.build import synthesize, verify
 from compiled import REFERENCE_CASES, Compiled, compile_text, gobot, reference_case
 from test_build import random_domain
 from test_btcpp import SMALL
@@ -34,7 +36,7 @@ def check(compiled: Compiled, action_ticks: int = 1) -> None:
             continue
         a = expected[s]
         assert step.actions == ((names[a],) if a is not None else ()), states[s]
-        assert str(step.status) == "SUCCESS"
+        assert str(step.status) == ("SUCCESS" if action_ticks == 1 else "RUNNING")
         assert a in compiled.solution.optimal[s]
 
 
@@ -87,3 +89,17 @@ def test_simulate_replays_a_solve_json(tmp_path: Path, capsys: pytest.CaptureFix
     assert [step["actions"] for step in data["steps"]] == [[s["action"]] for s in solved]
     assert [step["true_atoms"] for step in data["steps"]] == [s["true_atoms"] for s in solved]
     assert list(data["steps"][0]) == ["tick", "true_atoms", "actions", "status"]
+
+
+def reactive(compiled: Compiled) -> Compiled:
+    return replace(compiled, synthesis=synthesize(compiled.mdp, compiled.solution,
+                                                  reactive=True))
+
+
+@pytest.mark.parametrize("make", [gobot, lambda: compile_text("lamp", SMALL)])
+def test_a_reactive_tree_re_decides_while_actions_run(make: Callable[[], Compiled]) -> None:
+    compiled = reactive(make())
+    root = compiled.synthesis.tree.root
+    assert root.tag == "ReactiveFallback"
+    assert compiled.synthesis.nodes == make().synthesis.nodes
+    check(compiled, action_ticks=1000)  # every action still RUNNING when the state changes
