@@ -27,7 +27,20 @@ class Outcome:
 
 
 def document(root: Node) -> Tree:
-    return Tree((("Main", root),), "Main", MODELS)
+    """The tree as a BT.CPP document; a SubTree node written with its child inline becomes
+    a reference to a BehaviorTree of its own."""
+    trees: list[tuple[str, Node]] = []
+
+    def extract(node: Node) -> Node:
+        children = tuple(extract(c) for c in node.children)
+        if node.kind == "SubTree" and children:
+            ident = f"Sub{len(trees) + 1}"
+            trees.append((ident, children[0]))
+            return Node("SubTree", "SubTree", ident)
+        return Node(node.tag, node.kind, node.name, children, node.attributes)
+
+    main = extract(root)
+    return Tree((("Main", main), *trees), "Main", MODELS)
 
 
 BUDGET = 2_000  # leaf calls in one run: more means the tree loops within a tick

@@ -22,7 +22,8 @@ bt = pytest.importorskip("behaviortreepy")
 
 CONTROLS = ["Sequence", "Fallback", "ReactiveSequence", "ReactiveFallback",
             "SequenceWithMemory", "Parallel"]
-DECORATORS = ["Inverter", "ForceSuccess", "ForceFailure", "Repeat", "RetryUntilSuccessful"]
+DECORATORS = ["Inverter", "ForceSuccess", "ForceFailure", "Repeat", "RetryUntilSuccessful",
+              "SubTree"]
 EXAMPLES = int(os.environ.get("BTSYNTH_DIFFERENTIAL_EXAMPLES", "1000"))
 SEEDS = int(os.environ.get("BTSYNTH_DIFFERENTIAL_SEEDS", "500"))
 
@@ -59,7 +60,8 @@ def scripted_trees(draw: st.DrawFn, forever: bool) -> tuple[Node, dict[str, list
         elif tag in ("Repeat", "RetryUntilSuccessful"):
             port = "num_cycles" if tag == "Repeat" else "num_attempts"
             attributes = ((port, str(draw(st.integers(-1 if forever else 0, 3)))),)
-        kind = "Decorator" if tag in DECORATORS else "Control"
+        kind = "SubTree" if tag == "SubTree" else "Decorator" if tag in DECORATORS \
+            else "Control"
         return Node(tag, kind, "", children, attributes)
 
     return build(draw(shapes)), scripts
@@ -103,7 +105,8 @@ def random_tree(rng: random.Random, depth: int = 0) -> tuple[Node, dict[str, lis
                 attributes = (("num_cycles", str(rng.randint(0, 3))),)
             elif tag == "RetryUntilSuccessful":
                 attributes = (("num_attempts", str(rng.randint(0, 3))),)
-            return Node(tag, "Decorator", "", (build(depth + 1),), attributes)
+            kind = "SubTree" if tag == "SubTree" else "Decorator"
+            return Node(tag, kind, "", (build(depth + 1),), attributes)
         tag = rng.choice(CONTROLS)
         children = tuple(build(depth + 1) for _ in range(rng.randint(1, 4)))
         n = len(children)
