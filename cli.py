@@ -10,7 +10,7 @@ import sys
 import tempfile
 import time
 import warnings
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TextIO
@@ -163,9 +163,9 @@ def _argument_parser() -> argparse.ArgumentParser:
     simulate.add_argument("--mock", choices=("table",), required=True)
     simulate.add_argument("--states", type=Path, metavar="FILE",
                           help="the world states, one per tick (for --mock table)")
-    simulate.add_argument("--hz", type=float, default=10.0,
+    simulate.add_argument("--hz", type=_positive(float), default=10.0,
                           help="tick rate of the simulated clock (default 10)")
-    simulate.add_argument("--action-ticks", type=int, default=1, metavar="K",
+    simulate.add_argument("--action-ticks", type=_positive(int), default=1, metavar="K",
                           help="ticks each action runs: RUNNING K-1 times, then SUCCESS "
                                "(default 1)")
     simulate.add_argument("--trace", action="store_true",
@@ -177,6 +177,19 @@ def _argument_parser() -> argparse.ArgumentParser:
                                '"status"}]}')
     simulate.set_defaults(run=_simulate)
     return parser
+
+
+def _positive(kind: type[int] | type[float]) -> Callable[[str], float]:
+    def parse(text: str) -> float:
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not a number: {text}") from None
+        if not value > 0:
+            raise argparse.ArgumentTypeError(f"must be positive, not {text}")
+        return value
+
+    return parse
 
 
 def _model_arguments(parser: argparse.ArgumentParser) -> None:

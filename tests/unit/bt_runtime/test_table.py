@@ -124,3 +124,13 @@ def test_simulate_needs_states(tmp_path: Path, capsys: pytest.CaptureFixture[str
     assert cli.main(["simulate", tree, "--mock", "table", "--states",
                      str(tmp_path / "none.jsonl")]) == 1
     assert "cannot read" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("option", [["--hz", "0"], ["--action-ticks", "0"], ["--hz", "fast"]])
+def test_bad_numbers_are_usage_errors(option: list[str], tmp_path: Path,
+                                      capsys: pytest.CaptureFixture[str]) -> None:
+    tree = write(tmp_path, "t.xml", TREE)
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["simulate", tree, "--mock", "table", "--states", "s.csv", *option])
+    assert exit_.value.code == 2
+    assert f"argument {option[0]}:" in capsys.readouterr().err
