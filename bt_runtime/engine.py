@@ -13,8 +13,12 @@ and reactive variants differ only in what they re-tick and what they halt:
   child, not the first.
 - `Parallel` ticks the children that have not finished yet; `success_count` and
   `failure_count` may count from the end (-1 is "all").
+- `ParallelAll` waits for every child and fails if `max_failures` of them failed.
+- `IfThenElse` checks its first child once, then keeps ticking the branch it chose;
+  `WhileDoElse` re-checks it every tick and halts the branch it leaves.
 - `Repeat` and `RetryUntilSuccessful` return RUNNING after a cycle of a child that finished
-  within one tick, and signal the tree to tick again at once (BT.CPP's wake-up signal).
+  within one tick, and signal the tree to tick again at once (BT.CPP's wake-up signal);
+  `KeepRunningUntilFailure` returns RUNNING while its child succeeds.
 
 Halting is BT.CPP's: a node is halted only when it is RUNNING; halting a control node halts
 its RUNNING descendants in tick order, and a stateful action's `on_halted` runs then.
@@ -339,14 +343,127 @@ class Parallel(Control):
         super().halt()
 
 
+class ParallelAll(Parallel):
+    """Tick the unfinished children until every one has finished; fail if `max_failures`
+    of them failed (negative: counted from the end), else succeed."""
+
+    __slots__ = ()
+
+    def setup(self) -> None:
+        ports = dict(self.spec.attributes)
+        self.failure_count = _threshold(self, ports, "max_failures", 1, len(self.children))
+        self.success_count = 0
+        self.done = set()
+        self.successes = self.failures = 0
+
+    def tick(self) -> Status:
+        self.status = RUNNING
+        for index, child in enumerate(self.children):
+            if index in self.done:
+                continue
+            status = child.execute()
+            if status is SUCCESS:
+                self.done.add(index)
+            elif status is FAILURE:
+                self.done.add(index)
+                self.failures += 1
+            elif status is not RUNNING:
+                raise self._idle(child)
+        if len(self.done) < len(self.children):
+            return RUNNING
+        status = FAILURE if self.failures >= self.failure_count else SUCCESS
+        self.reset_children()
+        self._clear()
+        return status
+
+
 def _threshold(node: Node, ports: dict[str, str], port: str, default: int, n: int) -> int:
     """A Parallel threshold as a count of children (negative ones count from the end)."""
     value = _integer_port(node, ports, port, default)
     count = n + value + 1 if value < 0 else value
     if count > n or count < 0:
-        raise LoadError(f"Parallel {port}=\"{value}\" with {n} children: it can never be "
-                        f"reached", node.engine.path, node.spec.line)
+        raise LoadError(f"{node.spec.tag} {port}=\"{value}\" with {n} children: it can never "
+                        f"be reached", node.engine.path, node.spec.line)
     return count
+
+
+class IfThenElse(Control):
+    """Tick the first child; on SUCCESS the second, on FAILURE the third (or fail), and
+    keep ticking that branch while it is RUNNING, without re-checking the first."""
+
+    __slots__ = ("branch",)
+
+    def setup(self) -> None:
+        _two_or_three(self)
+        self.branch = 0
+
+    def tick(self) -> Status:
+        self.status = RUNNING
+        children = self.children
+        if self.branch == 0:
+            status = children[0].execute()
+            if status is RUNNING:
+                return RUNNING
+            if status is SUCCESS:
+                self.branch = 1
+            elif status is FAILURE and len(children) == 3:
+                self.branch = 2
+            elif status is FAILURE:
+                return FAILURE
+            else:
+                raise self._idle(children[0])
+        status = children[self.branch].execute()
+        if status is RUNNING:
+            return RUNNING
+        if status is IDLE:
+            raise self._idle(children[self.branch])
+        self.reset_children()
+        self.branch = 0
+        return status
+
+    def halt(self) -> None:
+        self.branch = 0
+        super().halt()
+
+
+class WhileDoElse(Control):
+    """Tick the first child every tick; while it succeeds tick the second (halting the
+    third), else the third (halting the second) or fail."""
+
+    __slots__ = ()
+
+    def setup(self) -> None:
+        _two_or_three(self)
+
+    def tick(self) -> Status:
+        self.status = RUNNING
+        children = self.children
+        condition = children[0].execute()
+        if condition is RUNNING:
+            return RUNNING
+        if condition is SUCCESS:
+            if len(children) == 3:
+                _halt_child(children[2])
+            status = children[1].execute()
+        elif condition is FAILURE and len(children) == 3:
+            _halt_child(children[1])
+            status = children[2].execute()
+        elif condition is FAILURE:
+            status = FAILURE
+        else:
+            raise self._idle(children[0])
+        if status is RUNNING:
+            return RUNNING
+        if status is IDLE:
+            raise self._idle(children[1 if condition is SUCCESS else 2])
+        self.reset_children()
+        return status
+
+
+def _two_or_three(node: Node) -> None:
+    if len(node.children) not in (2, 3):
+        raise LoadError(f"{node.spec.tag} needs 2 or 3 children, not {len(node.children)}",
+                        node.engine.path, node.spec.line)
 
 
 def _integer_port(node: Node, ports: dict[str, str], port: str, default: int) -> int:
@@ -464,6 +581,22 @@ class RetryUntilSuccessful(Repeat):
     port, again, stop = "num_attempts", FAILURE, SUCCESS
 
 
+class KeepRunningUntilFailure(Decorator):
+    """RUNNING while the child succeeds (ticking it afresh each time); FAILURE when it fails."""
+
+    __slots__ = ()
+
+    def tick(self) -> Status:
+        self.status = RUNNING
+        status = self.children[0].execute()
+        if status is SUCCESS or status is FAILURE:
+            self.reset_child()
+            return RUNNING if status is SUCCESS else FAILURE
+        if status is RUNNING:
+            return RUNNING
+        raise self._error("its child returned IDLE")
+
+
 class SubTree(Decorator):
     __slots__ = ()
 
@@ -553,7 +686,9 @@ CONTROLS: dict[str, type[Node]] = {
     "ReactiveSequence": ReactiveSequence, "ReactiveFallback": ReactiveFallback,
     "Parallel": Parallel, "Inverter": Inverter, "ForceSuccess": ForceSuccess,
     "ForceFailure": ForceFailure, "Repeat": Repeat,
-    "RetryUntilSuccessful": RetryUntilSuccessful,
+    "RetryUntilSuccessful": RetryUntilSuccessful, "ParallelAll": ParallelAll,
+    "IfThenElse": IfThenElse, "WhileDoElse": WhileDoElse,
+    "KeepRunningUntilFailure": KeepRunningUntilFailure,
 }
 LEAVES: dict[type, type[Leaf]] = {Condition: ConditionLeaf, Action: ActionLeaf,
                                   StatefulAction: StatefulLeaf}

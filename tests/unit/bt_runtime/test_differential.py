@@ -21,9 +21,10 @@ from btcpp_harness import run_btcpp, run_engine
 bt = pytest.importorskip("behaviortreepy")
 
 CONTROLS = ["Sequence", "Fallback", "ReactiveSequence", "ReactiveFallback",
-            "SequenceWithMemory", "Parallel"]
+            "SequenceWithMemory", "Parallel", "ParallelAll", "IfThenElse", "WhileDoElse"]
 DECORATORS = ["Inverter", "ForceSuccess", "ForceFailure", "Repeat", "RetryUntilSuccessful",
-              "SubTree"]
+              "KeepRunningUntilFailure", "SubTree"]
+BRANCHES = ("IfThenElse", "WhileDoElse")  # 2 or 3 children
 EXAMPLES = int(os.environ.get("BTSYNTH_DIFFERENTIAL_EXAMPLES", "1000"))
 SEEDS = int(os.environ.get("BTSYNTH_DIFFERENTIAL_SEEDS", "500"))
 
@@ -51,12 +52,16 @@ def scripted_trees(draw: st.DrawFn, forever: bool) -> tuple[Node, dict[str, list
             return Node(shape, "Condition" if shape == "C" else "Action", name)
         tag, kids = shape
         children = tuple(build(k) for k in kids)  # type: ignore[arg-type]
+        if tag in BRANCHES:
+            children = (children + (build("C"),))[:3]
         n = len(children)
         attributes: tuple[tuple[str, str], ...] = ()
+        counts = st.integers(-n - 1, n)  # -n-1 and 0 both mean "none needed"
         if tag == "Parallel":
-            counts = st.integers(-n - 1, n).filter(lambda k: k != -n - 1)
             attributes = (("success_count", str(draw(counts))),
                           ("failure_count", str(draw(counts))))
+        elif tag == "ParallelAll":
+            attributes = (("max_failures", str(draw(counts))),)
         elif tag in ("Repeat", "RetryUntilSuccessful"):
             port = "num_cycles" if tag == "Repeat" else "num_attempts"
             attributes = ((port, str(draw(st.integers(-1 if forever else 0, 3)))),)
@@ -108,11 +113,15 @@ def random_tree(rng: random.Random, depth: int = 0) -> tuple[Node, dict[str, lis
             kind = "SubTree" if tag == "SubTree" else "Decorator"
             return Node(tag, kind, "", (build(depth + 1),), attributes)
         tag = rng.choice(CONTROLS)
-        children = tuple(build(depth + 1) for _ in range(rng.randint(1, 4)))
+        low = 2 if tag in BRANCHES else 1
+        high = 3 if tag in BRANCHES else 4
+        children = tuple(build(depth + 1) for _ in range(rng.randint(low, high)))
         n = len(children)
         if tag == "Parallel":
-            attributes = tuple((port, str(rng.choice([k for k in range(-n, n + 1)])))
+            attributes = tuple((port, str(rng.randint(-n - 1, n)))
                                for port in ("success_count", "failure_count"))
+        elif tag == "ParallelAll":
+            attributes = (("max_failures", str(rng.randint(-n - 1, n))),)
         else:
             attributes = ()
         return Node(tag, "Control", "", children, attributes)

@@ -31,7 +31,8 @@ def slow(name: str) -> Node:
 
 def ctrl(tag: str, *children: Node, **ports: int) -> Node:
     kind = "Decorator" if tag in ("Inverter", "ForceSuccess", "ForceFailure", "Repeat",
-                                  "RetryUntilSuccessful") else "Control"
+                                  "RetryUntilSuccessful", "KeepRunningUntilFailure") \
+        else "Control"
     return Node(tag, kind, "", children, tuple((k, str(v)) for k, v in ports.items()))
 
 
@@ -119,6 +120,34 @@ def test_retry_until_successful() -> None:
     assert calls(tree, {"a": [F, S]}, 1, exactly_once=False)[0] == (S, ["a.tick"] * 2)
 
 
+def test_if_then_else_does_not_re_check_while_its_branch_runs() -> None:
+    tree = ctrl("IfThenElse", cond("c"), slow("then"), slow("else"))
+    assert calls(tree, {"c": [S, F], "then": [R, R, S], "else": [S]}, 4) == [
+        (R, ["c.tick", "then.start"]), (R, ["then.running"]), (S, ["then.running"]),
+        (S, ["c.tick", "else.start"]), ("halt", [])]
+    assert calls(ctrl("IfThenElse", cond("c"), act("a")), {"c": [F], "a": [S]}, 1)[0] == \
+        (F, ["c.tick"])
+
+
+def test_while_do_else_re_checks_every_tick_and_halts_the_other_branch() -> None:
+    tree = ctrl("WhileDoElse", cond("c"), slow("do"), slow("else"))
+    assert calls(tree, {"c": [S, F], "do": [R], "else": [R]}, 2) == [
+        (R, ["c.tick", "do.start"]), (R, ["c.tick", "do.halted", "else.start"]),
+        ("halt", ["else.halted"])]
+
+
+def test_keep_running_until_failure() -> None:
+    tree = ctrl("KeepRunningUntilFailure", act("a"))
+    assert calls(tree, {"a": [S, S, F]}, 3) == [
+        (R, ["a.tick"]), (R, ["a.tick"]), (F, ["a.tick"]), ("halt", [])]
+
+
+def test_parallel_all_waits_for_every_child() -> None:
+    tree = ctrl("ParallelAll", act("a"), slow("b"), max_failures=1)
+    assert calls(tree, {"a": [F], "b": [R, S]}, 2) == [
+        (R, ["a.tick", "b.start"]), (F, ["b.running"]), ("halt", [])]
+
+
 def test_halting_reaches_running_descendants_in_tick_order() -> None:
     tree = ctrl("Parallel", ctrl("Sequence", slow("a")), ctrl("Inverter", slow("b")),
                 success_count=2, failure_count=2)
@@ -171,7 +200,10 @@ def test_an_unregistered_leaf_is_a_load_error_with_its_id_and_line() -> None:
 
 
 def test_unsupported_nodes_and_bad_ports_are_load_errors() -> None:
-    with pytest.raises(LoadError, match="IfThenElse is not supported"):
+    with pytest.raises(LoadError, match="Switch2 is not supported"):
+        Engine(Tree((("T", ctrl("Switch2", act("a"))),), "T"),
+               Registry().action("A", lambda leaf: SUCCESS))
+    with pytest.raises(LoadError, match="IfThenElse needs 2 or 3 children, not 1"):
         Engine(Tree((("T", ctrl("IfThenElse", act("a"))),), "T"),
                Registry().action("A", lambda leaf: SUCCESS))
     with pytest.raises(LoadError, match="can never be reached"):

@@ -99,8 +99,8 @@ def test_a_misspelt_predicate_is_warned_about(tmp_path: Path,
 
 
 @pytest.mark.parametrize("tree_text, states_text, message", [
-    (TREE.replace("<Fallback>", "<IfThenElse>").replace("</Fallback>", "</IfThenElse>"),
-     "(a)\n1\n", "t.xml:3: error: IfThenElse is not supported by this runtime"),
+    (TREE.replace("<Fallback>", "<Switch2>").replace("</Fallback>", "</Switch2>"),
+     "(a)\n1\n", "t.xml:3: error: Switch2 is not supported by this runtime"),
     (TREE, '{"true_atoms": "(a)"}\n', 's.txt:1: error: "true_atoms" in this line must be'),
     (TREE.replace('<Follow name="(follow)"/>', "<Parallel success_count=\"3\"><Follow/>"
                   "</Parallel>"), "(a)\n1\n",
