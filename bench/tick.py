@@ -245,7 +245,8 @@ def main() -> None:
         ticked = mean_ticked(tree, states)
         ratio = rates["btsynth"] / rates["py_trees"]
         bt_rate = f"{rates['btcpp']:,.0f}" if "btcpp" in rates else "n/a"
-        print(f"| {label} | {nodes:,} | {ticked:.1f} | {rates['btsynth']:,.0f} | {rates['traced']:,.0f} | "
+        print(f"| {label} | {nodes:,} | {ticked:.1f} | {rates['btsynth']:,.0f} | "
+              f"{rates['traced']:,.0f} | "
               f"{rates['py_trees']:,.0f} | {ratio:.1f}× | {bt_rate} |", flush=True)
 
 

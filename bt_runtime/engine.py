@@ -788,8 +788,9 @@ class Engine:
                                 f"it to a callable", self.path, spec.line)
             if isinstance(binding, Condition) != (spec.kind == "Condition") and \
                     spec.tag not in BUILTINS:
-                raise LoadError(f"leaf '{spec.tag}' is a {spec.kind}, but it is bound to "
-                                f"{'a condition' if isinstance(binding, Condition) else 'an action'}",
+                declared = "an Action" if spec.kind == "Action" else "a Condition"
+                bound = "a condition" if isinstance(binding, Condition) else "an action"
+                raise LoadError(f"leaf '{spec.tag}' is {declared}, but it is bound to {bound}",
                                 self.path, spec.line)
             node = LEAVES[type(binding)](spec, uid, depth, self, binding)
         else:

@@ -27,6 +27,7 @@ DECORATORS = frozenset({
 BUILTIN_LEAVES = {"AlwaysSuccess": "Action", "AlwaysFailure": "Action", "Sleep": "Action",
                   "SetBlackboard": "Action", "ScriptCondition": "Condition", "Script": "Action"}
 _ALIASES = {"Selector": "Fallback", "Not": "Inverter"}  # v3 and common spellings
+MAX_DEPTH = 200  # nesting levels read; real trees stay far below, and recursion is safe
 
 
 class TreeError(Exception):
@@ -37,7 +38,9 @@ class TreeError(Exception):
         self.message, self.path, self.line = message, path, line
 
     def __str__(self) -> str:
-        where = f"{self.path}:{self.line}" if self.line else self.path or "<tree>"
+        where = self.path or "<tree>"
+        if self.line:
+            where += f":{self.line}"
         return f"{where}: error: {self.message}"
 
 
@@ -146,6 +149,8 @@ def from_xml(text: str, path: str = "<xml>") -> Tree:
     """Read a BT.CPP v3/v4 XML file (Groot2's included); unknown attributes are kept."""
     try:
         document = _parse(text)
+    except _TooDeep as deep:
+        raise _too_deep(path, deep.line) from None
     except expat.ExpatError as error:
         raise TreeError(f"not well-formed XML: {expat.ErrorString(error.code)}", path,
                         error.lineno) from None
@@ -225,6 +230,8 @@ def _parse(text: str) -> ET.Element:
     roots: list[ET.Element] = []
 
     def start(tag: str, attributes: dict[str, str]) -> None:
+        if len(stack) > MAX_DEPTH:
+            raise _TooDeep(parser.CurrentLineNumber)
         element = ET.Element(tag, {**attributes, "_line": str(parser.CurrentLineNumber)})
         (stack[-1].append(element) if stack else roots.append(element))
         stack.append(element)
@@ -236,6 +243,15 @@ def _parse(text: str) -> ET.Element:
     parser.EndElementHandler = end
     parser.Parse(text, True)
     return roots[0]
+
+
+class _TooDeep(Exception):
+    def __init__(self, line: int) -> None:
+        self.line = line
+
+
+def _too_deep(path: str, line: int) -> TreeError:
+    return TreeError(f"the tree nests more than {MAX_DEPTH} levels deep here", path, line)
 
 
 def _line(element: ET.Element) -> int | None:
@@ -280,6 +296,8 @@ def from_tree_text(text: str, path: str = "<tree>") -> Tree:
         if not raw.strip():
             continue
         depth = len(raw) - len(raw.lstrip("\t"))
+        if depth > MAX_DEPTH:
+            raise _too_deep(path, number)
         entries.append((depth, raw.strip(), number))
     if not entries:
         raise TreeError("empty tree", path)

@@ -4,7 +4,8 @@ A condition holds when its atom (its `name`, else its model ID) is among the ste
 atoms; an action runs for `action_ticks` ticks (RUNNING, then SUCCESS), so with the
 default of 1 the tree decides afresh every tick.  States come as JSON lines,
 `{"true_atoms": ["(atom …)", …]}`, as the JSON that `btsynth simulate --json` or `btsynth
-solve --json` writes (its steps, or every state of the model), or as CSV with one column per atom and 1/0 (true/false) cells.
+solve --json` writes (its steps, or every state of the model), or as CSV with one column
+per atom and 1/0 (true/false) cells.
 """
 
 from __future__ import annotations

@@ -224,7 +224,8 @@ def test_a_synchronous_action_must_not_return_running() -> None:
 
 
 def test_a_condition_returning_nothing_is_an_error() -> None:
-    engine = Engine(Tree((("T", cond("c")),), "T"), Registry().condition("C", lambda leaf: None))  # type: ignore[arg-type,return-value]
+    registry = Registry().condition("C", lambda leaf: None)  # type: ignore[arg-type,return-value]
+    engine = Engine(Tree((("T", cond("c")),), "T"), registry)
     with pytest.raises(TickError, match="not None"):
         engine.tick()
 
