@@ -24,6 +24,7 @@ from bt_runtime.engine import describe as describe_tick
 from bt_runtime.engine import Engine
 from bt_runtime.mocks import run as run_mock
 from bt_runtime.mocks.table import TableMock, read_states
+from bt_runtime.timeline import timeline
 from bt_synth import diff as diffs
 from bt_synth.build import Synthesis, synthesize
 from bt_synth.build import describe as describe_decisions
@@ -175,6 +176,10 @@ def _argument_parser() -> argparse.ArgumentParser:
     simulate.add_argument("--json", type=Path, metavar="FILE",
                           help='write {"steps": [{"tick", "true_atoms", "actions", '
                                '"status"}]}')
+    simulate.add_argument("--svg", type=Path, metavar="FILE",
+                          help="draw the run as a timeline: atoms true, actions ticked, "
+                               "the tree's status")
+    simulate.add_argument("--title", help="a caption above the timeline")
     simulate.set_defaults(run=_simulate)
     return parser
 
@@ -849,6 +854,10 @@ def _simulate(args: argparse.Namespace) -> int:
     print(f"{len(steps)} ticks at {args.hz:g} Hz; {summary or 'no action ticked'}")
     if args.json:
         _write_json(args.json, {"steps": [step.as_json() for step in steps]})
+    if args.svg:
+        if args.svg.suffix.lower() != ".svg":
+            raise BtsynthError(f"{args.svg}: the timeline is an .svg file")
+        _write_atomically(args.svg, timeline(steps, args.title or ""))
     return 0
 
 

@@ -134,3 +134,26 @@ def test_bad_numbers_are_usage_errors(option: list[str], tmp_path: Path,
         cli.main(["simulate", tree, "--mock", "table", "--states", "s.csv", *option])
     assert exit_.value.code == 2
     assert f"argument {option[0]}:" in capsys.readouterr().err
+
+
+def test_the_timeline_picture(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import xml.etree.ElementTree as ET
+
+    tree = write(tmp_path, "t.xml", TREE)
+    states = write(tmp_path, "s.csv", "(near child)\n1\n0\n1\n")
+    pictures = [tmp_path / "a.svg", tmp_path / "b.svg"]
+    for picture in pictures:
+        assert cli.main(["simulate", tree, "--mock", "table", "--states", states,
+                         "--action-ticks", "2", "--svg", str(picture), "--title", "t"]) == 0
+    assert pictures[0].read_bytes() == pictures[1].read_bytes()
+    svg = ET.parse(pictures[0]).getroot()
+    ns = "{http://www.w3.org/2000/svg}"
+    texts = [t.text for t in svg.iter(ns + "text")]
+    assert texts[:4] == ["t", "(near child)", "(bubbles)", "tree"]  # (follow): never ticked
+    tips = [t.text for t in svg.iter(ns + "title")]
+    assert tips[:2] == ["tick 0: (near child) true", "tick 2: (near child) true"]
+    assert "tick 1: (bubbles), tree SUCCESS" in tips and "tick 2: (bubbles), tree RUNNING" in tips
+    capsys.readouterr()
+    assert cli.main(["simulate", tree, "--mock", "table", "--states", states, "--svg",
+                     str(tmp_path / "x.png")]) == 1
+    assert "the timeline is an .svg file" in capsys.readouterr().err
