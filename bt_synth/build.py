@@ -20,10 +20,9 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
+import numpy as np
 
-from bt_runtime.spec import (
-    BUILTIN_LEAVES, Node, Tree, TreeError, control, leaf, model_id, select,
-)
+from bt_runtime.spec import BUILTIN_LEAVES, Node, Tree, TreeError, control, leaf, model_id
 from bt_synth.mdp import MDP
 from bt_synth.simplify import TRUE, Cube, Memo, minimize
 from bt_synth.solve import Solution
@@ -299,35 +298,90 @@ def verify(tree: Tree, mdp: MDP, solution: Solution) -> list[int | None]:
     """Tick the tree in every state; return the action it selects in each.
 
     Raise `VerificationError` where the tree selects no action, an unknown one, or one that
-    is not optimal, in a state where the policy acts."""
+    is not optimal, in a state where the policy acts (the first such state by index).
+    All states are ticked at once (`select_all`), exactly as `spec.select` ticks one."""
     g = mdp.grounding
+    S = mdp.n_states
     variable = {"(" + " ".join(a) + ")": v for v, a in enumerate(g.atoms)}
     static = {"(" + " ".join(a) + ")" for a in g.static}
     action_index = {a.text: i for i, a in enumerate(g.actions)}
-    chosen: list[int | None] = []
-    for s in range(mdp.n_states):
-        state = mdp.states[s]
+    if len(g.atoms) <= 64:
+        packed = np.array(mdp.states, dtype=np.uint64)
 
-        def holds(node: Node) -> bool:
-            v = variable.get(node.name)
-            return node.name in static if v is None else bool(state >> v & 1)
+        def bit(v: int) -> np.ndarray:
+            result: np.ndarray = (packed >> np.uint64(v)) & np.uint64(1) == 1
+            return result
+    else:
+        def bit(v: int) -> np.ndarray:
+            return np.fromiter((s >> v & 1 for s in mdp.states), dtype=bool, count=S)
 
-        try:
-            status, running, _ = select(tree.root, holds)
-        except TreeError as error:
-            raise VerificationError(f"cannot verify: {error.message}") from None
-        a = action_index.get(running.name) if running is not None else None
-        chosen.append(a)
-        if mdp.terminal[s] or mdp.dead_end[s] or solution.policy[s] < 0:
-            continue
+    def truth(node: Node) -> np.ndarray:
+        v = variable.get(node.name)
+        return np.full(S, node.name in static) if v is None else bit(v)
+
+    try:
+        status, action = select_all(tree.root, truth, lambda n: action_index.get(n.name, -1), S)
+    except TreeError as error:
+        raise VerificationError(f"cannot verify: {error.message}") from None
+    chosen: list[int | None] = [int(a) if a >= 0 else None for a in action]
+    acting = ~(mdp.terminal | mdp.dead_end) & (solution.policy >= 0)
+    suspect = acting & ((status != RUN) | (action < 0) | (action != solution.policy))
+    for s in map(int, np.flatnonzero(suspect)):
+        a = chosen[s]
         where = " ".join(mdp.true_atoms(s)) or "(nothing true)"
-        if status != "RUNNING" or a is None:
+        if status[s] != RUN or a is None:
             raise VerificationError(f"the tree selects no action in state {where}")
         if a not in solution.optimal[s]:
             optimal = ", ".join(g.actions[x].text for x in solution.optimal[s])
             raise VerificationError(f"the tree selects {g.actions[a].text} in state {where}, "
                                     f"which is not optimal there (optimal: {optimal})")
     return chosen
+
+
+FAIL, OK, RUN = 0, 1, 2  # status codes of `select_all`
+
+
+def select_all(root: Node, truth: Callable[[Node], np.ndarray],
+               action_of: Callable[[Node], int], n: int) -> tuple[np.ndarray, np.ndarray]:
+    """`spec.select` in n states at once: (n,) int8 status codes (FAIL, OK, RUN) and (n,)
+    int64 indices of the RUNNING action (`action_of` its leaf; -1 for none).  `truth(leaf)`
+    is the (n,) bool truth of a condition.  Within one tick nothing has side effects, so
+    ticking every child in every state and keeping what the first deciding child says is
+    the same as ticking them in order and stopping."""
+
+    def tick(node: Node) -> tuple[np.ndarray, np.ndarray]:
+        none = np.full(n, -1, dtype=np.int64)
+        if node.kind == "Condition":
+            return np.where(truth(node), OK, FAIL).astype(np.int8), none
+        if node.tag in ("AlwaysSuccess", "AlwaysFailure"):
+            return np.full(n, OK if node.tag == "AlwaysSuccess" else FAIL, np.int8), none
+        if node.kind == "Action":
+            return np.full(n, RUN, np.int8), np.full(n, action_of(node), dtype=np.int64)
+        if node.tag == "Inverter":
+            status, running = tick(node.children[0])
+            swapped = np.where(status == OK, FAIL, np.where(status == FAIL, OK, status))
+            return swapped.astype(np.int8), running
+        if node.tag in ("ForceSuccess", "ForceFailure"):
+            status, running = tick(node.children[0])
+            forced = OK if node.tag == "ForceSuccess" else FAIL
+            return np.where(status == RUN, RUN, forced).astype(np.int8), running
+        if node.tag in ("Sequence", "ReactiveSequence", "SequenceWithMemory",
+                        "Fallback", "ReactiveFallback"):
+            go_on = OK if "Sequence" in node.tag else FAIL
+            status, running = np.full(n, go_on, np.int8), none
+            undecided = np.ones(n, dtype=bool)
+            for child in node.children:
+                child_status, child_running = tick(child)
+                decided = undecided & (child_status != go_on)
+                status[decided] = child_status[decided]
+                running[decided] = child_running[decided]
+                undecided &= ~decided
+                if not undecided.any():
+                    break
+            return status, running
+        raise TreeError(f"a {node.tag} node has no one-tick meaning here", line=node.line)
+
+    return tick(root)
 
 
 def describe(mdp: MDP, synthesis: Synthesis) -> str:

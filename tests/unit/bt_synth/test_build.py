@@ -5,14 +5,15 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import cli
-from bt_runtime.spec import Node, Tree, from_tree_text, from_xml
+from bt_runtime.spec import Node, Tree, from_tree_text, from_xml, select
 from bt_synth import build as build_module
-from bt_synth.build import VerificationError, verify
+from bt_synth.build import FAIL, OK, RUN, VerificationError, select_all, verify
 from compiled import REFERENCE_CASES, ROOT, compile_text, gobot, reference_case
 from test_mdp_properties import effect, literal
 
@@ -164,3 +165,41 @@ def test_no_ties_and_no_reorder(capsys: pytest.CaptureFixture[str]) -> None:
         assert cli.main(["compile", str(ROOT / "domains" / "gobot.ppddl"),
                          "--stop-after", "simplify", *flags]) == 0
         assert "(follow-sounds)" in capsys.readouterr().out
+
+
+one_tick_shapes = st.recursive(
+    st.sampled_from(["C0", "C1", "C2", "A0", "A1", "AlwaysSuccess", "AlwaysFailure"]),
+    lambda inner: st.one_of(
+        st.tuples(st.sampled_from(["Sequence", "Fallback", "ReactiveSequence",
+                                   "ReactiveFallback", "SequenceWithMemory"]),
+                  st.lists(inner, min_size=1, max_size=4)),
+        st.tuples(st.sampled_from(["Inverter", "ForceSuccess", "ForceFailure"]),
+                  inner.map(lambda child: [child]))),
+    max_leaves=12)
+
+
+def one_tick_tree(shape: object) -> Node:
+    if isinstance(shape, str):
+        if shape.startswith("Always"):
+            return Node(shape, "Action")
+        return Node(shape, "Condition" if shape[0] == "C" else "Action", shape)
+    tag, kids = shape  # type: ignore[misc]
+    kind = "Control" if tag in ("Sequence", "Fallback") or "Sequence" in tag or \
+        "Fallback" in tag else "Decorator"
+    return Node(tag, kind, "", tuple(one_tick_tree(k) for k in kids))
+
+
+@settings(max_examples=300, deadline=None)
+@given(one_tick_shapes)
+def test_select_all_ticks_as_select_does(shape: object) -> None:
+    # The verifier ticks every state at once; it must agree with spec.select state by state.
+    root = one_tick_tree(shape)
+    states = [{c for c in ("C0", "C1", "C2") if k >> int(c[1]) & 1} for k in range(8)]
+    status, action = select_all(
+        root, lambda node: np.array([node.name in state for state in states]),
+        lambda node: int(node.name[1]), len(states))
+    codes = {"FAILURE": FAIL, "SUCCESS": OK, "RUNNING": RUN}
+    for k, state in enumerate(states):
+        expected_status, running, _ = select(root, lambda node: node.name in state)
+        assert status[k] == codes[expected_status]
+        assert action[k] == (int(running.name[1]) if running is not None else -1)

@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
-from hypothesis import given, settings
+import pytest
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from bt_synth.ground import ground
+from bt_synth import mdp as mdp_module
 from bt_synth.mdp import MDP, build
 from bt_synth.solve import _Stacked, solve
 from ppddl import load, parse
-from ppddl.ast import Domain
+from ppddl.ast import Domain, Problem
 
 ATOMS = ["a", "b", "c", "d"]
 
@@ -96,3 +100,53 @@ def test_value_iteration_stops_with_an_epsilon_optimal_policy(text: str, gamma: 
     assert residual < epsilon * (1 - gamma) / (2 * gamma)
     optimal = solve(mdp, gamma).optimal_values
     assert (model.evaluate(policy) >= optimal - epsilon).all()
+
+
+GOAL = """(define (domain g) (:requirements :rewards :negative-preconditions)
+  (:predicates (a) (b) (done))
+  (:action go :precondition (and (a) (not (done)))
+    :effect (probabilistic 0.5 (done) 0.25 (and (not (a)) (b))))
+  (:action back :precondition (or (b) (and (not (a)) (not (done))))
+    :effect (and (a) (not (b)) (decrease (reward) 1)
+                 (when (or (b) (not (a))) (probabilistic 0.5 (increase (reward) 2))))))
+(define (problem gp) (:domain g) (:init (a)) (:goal (done)) (:goal-reward 10))"""
+
+
+def assembled_both_ways(text: str, monkeypatch: pytest.MonkeyPatch) -> tuple[MDP, MDP]:
+    definitions = parse(text)
+    domain = next(d for d in definitions if isinstance(d, Domain))
+    problem = next((d for d in definitions if isinstance(d, Problem)), None)
+    load(domain, problem)
+    grounding = ground(domain, problem)
+    fast = build(grounding)
+    with monkeypatch.context() as patch:
+        patch.setattr(mdp_module, "_vectorizable", lambda g, t: set())
+        slow = build(grounding)
+    return fast, slow
+
+
+def assert_same(fast: MDP, slow: MDP) -> None:
+    assert fast.states == slow.states
+    for a in range(len(fast.P)):
+        assert fast.P[a].shape == slow.P[a].shape
+        assert abs(fast.P[a] - slow.P[a]).sum() <= 1e-12
+    assert np.array_equal(fast.available, slow.available)
+    assert np.allclose(fast.R, slow.R, rtol=0, atol=1e-12)
+    assert np.array_equal(fast.terminal, slow.terminal)
+    assert np.array_equal(fast.dead_end, slow.dead_end)
+
+
+@settings(max_examples=60, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(text=domain_text())
+def test_vectorized_assembly_equals_the_per_state_loop(text: str,
+                                                       monkeypatch: pytest.MonkeyPatch) -> None:
+    assert_same(*assembled_both_ways(text, monkeypatch))
+
+
+def test_vectorized_assembly_with_groups_and_a_goal(monkeypatch: pytest.MonkeyPatch) -> None:
+    gobot = (Path(__file__).resolve().parents[3] / "domains" / "gobot.ppddl").read_text()
+    for text in (gobot, GOAL):
+        fast, slow = assembled_both_ways(text, monkeypatch)
+        assert fast.terminal.any() or text is gobot
+        assert_same(fast, slow)
