@@ -26,7 +26,7 @@ from bt_runtime.mocks import run as run_mock
 from bt_runtime.mocks.table import TableMock, read_states
 from bt_runtime.timeline import timeline
 from bt_synth import diff as diffs
-from bt_synth.build import Synthesis, synthesize
+from bt_synth.build import MAX_ORDERS, Synthesis, synthesize
 from bt_synth.build import describe as describe_decisions
 from bt_synth.mdp import MAX_STATES
 from bt_synth.render import run_dot, to_dot
@@ -103,6 +103,10 @@ def _argument_parser() -> argparse.ArgumentParser:
                           help="keep the solver's action in every state (no tie freedom)")
     compile_.add_argument("--no-reorder", action="store_true",
                           help="keep the root's children in action order")
+    compile_.add_argument("--orders", type=_positive(int), default=MAX_ORDERS, metavar="N",
+                          help="orders of the root's children to try when there are too "
+                               f"many to try all (default {MAX_ORDERS}; more may find a "
+                               "smaller tree, slower)")
     compile_.add_argument("--reactive", action="store_true",
                           help="build of ReactiveFallback / ReactiveSequence: conditions "
                                "re-checked every tick, a RUNNING action that no longer "
@@ -555,8 +559,11 @@ def _compile(args: argparse.Namespace) -> int:
         return 0
     domain, mdp, solution = solved
     tree_id = model_id(domain.name)
+    meter = _Meter(sys.stderr)
     synthesis = synthesize(mdp, solution, ties=not args.no_ties, reorder=not args.no_reorder,
-                           tree_id=tree_id, reactive=args.reactive)
+                           tree_id=tree_id, budget=int(args.orders), reactive=args.reactive,
+                           progress=meter.orders)
+    meter.done()
     clock.stages["simplify+tree"] = synthesis.seconds["search"]
     clock.stages["verify"] = synthesis.seconds["verify"]
     clock.last = time.perf_counter()
@@ -711,6 +718,10 @@ class _Meter:
     def sweep(self, iteration: int, residual: float) -> None:
         if iteration % 5 == 0:
             self._show(f"solving: iteration {iteration}, residual {residual:.3g}")
+
+    def orders(self, tried: int, budget: int) -> None:
+        if tried % 10 == 0:
+            self._show(f"searching the tree: {tried} orders of its children tried")
 
     def _show(self, text: str) -> None:
         if self.live:

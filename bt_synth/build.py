@@ -54,15 +54,22 @@ class Synthesis:
     seconds: dict[str, float] = field(default_factory=dict)
 
 
+MAX_ORDERS = 500  # orders of the root's children the search evaluates, at most
+
+
 def synthesize(mdp: MDP, solution: Solution, ties: bool = True, reorder: bool = True,
-               tree_id: str = "MainTree", budget: float = 10.0,
-               reactive: bool = False) -> Synthesis:
+               tree_id: str = "MainTree", budget: int = MAX_ORDERS,
+               reactive: bool = False,
+               progress: Callable[[int, int], None] | None = None) -> Synthesis:
     """The smallest tree found that implements an optimal policy of `mdp`; verified.
+
+    `budget` bounds the orders of the root's children tried (a count, not seconds, so the
+    same input always gives the same tree).
 
     `reactive` builds it of ReactiveFallback / ReactiveSequence, so that conditions are
     re-checked every tick and a RUNNING action that no longer applies is halted."""
     started = time.perf_counter()
-    search = _Search(mdp, solution, ties, budget)
+    search = _Search(mdp, solution, ties, budget, progress)
     order, children = search.best_order(reorder)
     tree = to_tree(mdp, children, tree_id, reactive)
     searched = time.perf_counter()
@@ -78,9 +85,11 @@ def synthesize(mdp: MDP, solution: Solution, ties: bool = True, reorder: bool = 
 
 
 class _Search:
-    def __init__(self, mdp: MDP, solution: Solution, ties: bool, budget: float) -> None:
+    def __init__(self, mdp: MDP, solution: Solution, ties: bool, budget: int,
+                 progress: Callable[[int, int], None] | None = None) -> None:
         self.n = len(mdp.grounding.atoms)
-        self.deadline = time.monotonic() + budget
+        self.budget = budget
+        self.progress = progress
         care = [s for s in range(mdp.n_states) if not (mdp.terminal[s] or mdp.dead_end[s])
                 and solution.policy[s] >= 0]
         self.states = [mdp.states[s] for s in care]
@@ -123,6 +132,8 @@ class _Search:
     def evaluate(self, order: Sequence[int]) -> tuple[int, tuple[Child, ...]] | None:
         """The node count of the decision list in this order (None if it cannot be done)."""
         self.tried += 1
+        if self.progress is not None:
+            self.progress(self.tried, self.budget)
         remaining = list(range(len(self.states)))
         children: list[Child] = []
         cost = 1  # the root Fallback
@@ -220,14 +231,15 @@ class _Search:
 
     def _local_search(self, start: tuple[int, tuple[int, ...], tuple[Child, ...]]
                       ) -> tuple[int, tuple[int, ...], tuple[Child, ...]]:
-        """Move one action to another place while that shrinks the tree, within budget."""
+        """Move one action to another place while that shrinks the tree, within budget
+        (orders evaluated in all, the search's other candidates included)."""
         best = start
         improved = True
-        while improved and time.monotonic() < self.deadline:
+        while improved and self.tried < self.budget:
             improved = False
             order = list(best[1])
             for i, j in itertools.permutations(range(len(order)), 2):
-                if time.monotonic() > self.deadline:
+                if self.tried >= self.budget:
                     break
                 trial = order[:i] + order[i + 1:]
                 trial.insert(j, order[i])

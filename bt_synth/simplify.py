@@ -12,13 +12,14 @@ each OFF state (Quine–McCluskey's primes, found without expanding don't-cares)
 cheapest set of primes covering the ON-set is found by an integer program (Petrick's
 problem, solved with HiGHS through `scipy.optimize.milp`).  Beyond that an Espresso-style
 heuristic (expand each uncovered ON state to a prime, greedily toward the most ON states;
-then make the cover irredundant) runs within a time budget.  Either way, the cover is
-checked against the ON- and OFF-sets before it is returned.
+then make the cover irredundant) runs within a work budget: after `budget` state
+comparisons it expands the remaining states in variable order instead of greedily.  The
+budget counts work, not seconds, so the same function always gets the same cover.  Either
+way, the cover is checked against the ON- and OFF-sets before it is returned.
 """
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -27,6 +28,7 @@ from scipy.optimize import Bounds, LinearConstraint, milp
 
 from ppddl.errors import BtsynthError
 
+HEURISTIC_WORK = 1_500_000_000  # state comparisons of greedy expansion (about 2 s here)
 EXACT_MAX_VARIABLES = 30
 EXACT_MAX_PRIMES = 3000  # above this the covering integer program gets slow
 EXACT_MAX_CALLS = 20_000  # steps of the prime enumeration before giving up on exactness
@@ -83,7 +85,7 @@ def verify(cover: Sequence[Cube], on: Sequence[int], off: Sequence[int]) -> None
 Memo = dict[tuple[frozenset[int], frozenset[int], int], tuple[tuple[int, int], ...]]
 
 
-def minimize(on: Sequence[int], off: Sequence[int], n: int, budget: float = 2.0,
+def minimize(on: Sequence[int], off: Sequence[int], n: int, budget: int = HEURISTIC_WORK,
              memo: Memo | None = None) -> tuple[Cube, ...]:
     """A cheapest cover of `on` that avoids `off`; exact when small, heuristic beyond.
 
@@ -241,17 +243,20 @@ def _integer_program(rows: list[int], costs: list[int], points: int) -> list[int
 # ---------------------------------------------------------------- heuristic
 
 
-def _heuristic(on: list[int], off: list[int], n: int, budget: float) -> tuple[Cube, ...]:
-    deadline = time.monotonic() + budget
+def _heuristic(on: list[int], off: list[int], n: int, budget: int) -> tuple[Cube, ...]:
     words = (n + 63) // 64 or 1
     on_bits = _pack(on, words)
     off_bits = _pack(off, words)
     covered = np.zeros(len(on), dtype=bool)
     cover: list[Cube] = []
+    careful = n * n * (len(on) + len(off))  # comparisons of one greedy expansion, at most
+    work = 0
     for i, m in enumerate(on):
         if covered[i]:
             continue
-        cube = _expand(m, n, on_bits, off_bits, ~covered, words, time.monotonic() > deadline)
+        hurry = work + careful > budget
+        cube = _expand(m, n, on_bits, off_bits, ~covered, words, hurry)
+        work += 0 if hurry else careful
         cover.append(cube)
         covered |= _contains(on_bits, cube, words)
     return _irredundant(on, cover)

@@ -64,7 +64,7 @@ def test_covers_are_minimum_for_up_to_six_variables(case: tuple[list[int], list[
 def test_covers_are_correct_at_any_size(case: tuple[list[int], list[int], int]) -> None:
     on, off, n = case
     verify(minimize(on, off, n), on, off)
-    verify(minimize(on, off, n, budget=0.0), on, off)
+    verify(minimize(on, off, n, budget=0), on, off)
 
 
 def test_the_heuristic_is_used_beyond_the_exact_limits_and_is_still_correct() -> None:
@@ -73,7 +73,7 @@ def test_the_heuristic_is_used_beyond_the_exact_limits_and_is_still_correct() ->
     n = 14
     points = rng.sample(range(2**n), 3000)
     on, off = points[:1500], points[1500:]
-    cover = minimize(on, off, n, budget=0.5)
+    cover = minimize(on, off, n, budget=10**8)
     verify(cover, on, off)
 
 
