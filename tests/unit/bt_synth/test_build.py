@@ -203,3 +203,21 @@ def test_select_all_ticks_as_select_does(shape: object) -> None:
         expected_status, running, _ = select(root, lambda node: node.name in state)
         assert status[k] == codes[expected_status]
         assert action[k] == (int(running.name[1]) if running is not None else -1)
+
+
+MANY_TIES = "(define (domain ties) (:predicates (a) (b) (c) (d))\n" + "\n".join(
+    f"(:action act{i} :precondition ({'abcd'[i % 4]}) :effect (and (not ({'abcd'[i % 4]})) "
+    f"({'abcd'[(i + 1) % 4]}) (increase (reward) {1 + i % 2})))" for i in range(8)) + ")"
+
+
+def test_the_tree_does_not_depend_on_the_clock(monkeypatch: pytest.MonkeyPatch) -> None:
+    # Eight actions with ties: beyond the exhaustive order search, so the local search runs.
+    # A slow machine (here: a clock that jumps an hour per reading) gets the same tree.
+    import time
+
+    first = compile_text("ties", MANY_TIES).synthesis
+    clock = iter(range(0, 10**9, 3600))
+    monkeypatch.setattr(time, "monotonic", lambda: float(next(clock)))
+    again = compile_text("ties", MANY_TIES).synthesis
+    assert first.orders_tried > 2  # the two first guesses, then the local search
+    assert again.tree == first.tree and again.orders_tried == first.orders_tried
