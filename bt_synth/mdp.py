@@ -16,9 +16,7 @@ pymdptoolbox.
 
 from __future__ import annotations
 
-import functools
 import itertools
-import operator
 from collections import deque
 from collections.abc import Callable
 from typing import Any
@@ -27,9 +25,10 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from bt_synth import packed
 from bt_synth.ground import (
-    AllOf, AnyOf, Both, Chance, Cond, Const, GroundAction, GroundEffect, Grounding,
-    GroundingError, If, Lit, Outcome, holds, literal_masks, outcomes, state_independent,
+    AllOf, Cond, GroundAction, Grounding, GroundingError, Lit, Outcome, holds, literal_masks,
+    outcomes, state_independent,
 )
 from ppddl.errors import BtsynthError
 
@@ -96,6 +95,11 @@ def build(grounding: Grounding, mode: str = "valid", max_states: int = MAX_STATE
     transitions = _Transitions(grounding)
     if mode == "valid":
         states = _valid_states(grounding, max_states)
+    elif mode == "reachable" and _vectorizable(grounding, transitions):
+        if not grounding.initial:
+            raise BtsynthError("--states reachable needs a problem with :init")
+        states = packed.reachable(grounding, transitions, max_states, progress,
+                                  lambda: _too_many(max_states))
     elif mode == "reachable":
         states = _reachable_states(grounding, transitions, max_states, progress)
     else:
@@ -272,104 +276,18 @@ CONTEXTS = 4096  # distinct `when` contexts up to which an action is built vecto
 
 
 def _vectorizable(grounding: Grounding, transitions: _Transitions) -> set[int]:
-    """Actions whose rows may be built for all states at once (over at most 64 state
-    variables: states pack into uint64)."""
-    return set(range(len(grounding.actions))) if len(grounding.atoms) <= 64 else set()
+    """Actions whose rows may be built for all states at once (`packed`)."""
+    return set(range(len(grounding.actions)))
 
 
-def holds_all(cond: Cond, packed: np.ndarray) -> np.ndarray:
-    """`holds(cond, s)` for every packed state at once: (S,) bool."""
-    match cond:
-        case Lit(var, positive):
-            bit = (packed >> np.uint64(var)) & np.uint64(1)
-            result: np.ndarray = bit == (1 if positive else 0)
-            return result
-        case Const(value):
-            return np.full(len(packed), value)
-        case AllOf(args):
-            every: np.ndarray = np.logical_and.reduce([holds_all(c, packed) for c in args])
-            return every
-        case AnyOf(args):
-            some: np.ndarray = np.logical_or.reduce([holds_all(c, packed) for c in args])
-            return some
-    raise TypeError(cond)
+def _too_many(max_states: int) -> StateSpaceError:
+    return StateSpaceError(f"more than --max-states {max_states:,} states are reachable "
+                           "from :init (raise --max-states to explore further)")
 
 
-def _read_mask(effect: GroundEffect) -> int:
-    """The state variables an effect's `when` conditions read."""
-    match effect:
-        case If(cond, inner):
-            return _cond_mask(cond) | _read_mask(inner)
-        case Both(effects):
-            return functools.reduce(operator.or_, map(_read_mask, effects), 0)
-        case Chance(branches):
-            return functools.reduce(operator.or_, (_read_mask(e) for _, e in branches), 0)
-    return 0
-
-
-def _cond_mask(cond: Cond) -> int:
-    match cond:
-        case Lit(var, _):
-            return 1 << var
-        case AllOf(args) | AnyOf(args):
-            return functools.reduce(operator.or_, map(_cond_mask, args), 0)
-    return 0
-
-
-def _assemble_vectorized(grounding: Grounding, packed: np.ndarray, transitions: _Transitions,
-                         candidates: set[int], terminal: np.ndarray, goal_reward: float,
-                         available: np.ndarray, R: np.ndarray, rows: list[list[Any]],
-                         cols: list[list[Any]], probs: list[list[Any]]) -> set[int]:
-    """The rows of the candidate actions in every state, with numpy; return the actions
-    built.  Per outcome, one array of successors; an effect with `when` is compiled once
-    per distinct context (the values of the atoms its conditions read), and left to the
-    per-state loop beyond CONTEXTS of them.  Duplicate (state, successor) entries are
-    summed by the CSR constructor, as the per-state loop merges them."""
-    order = np.argsort(packed, kind="stable")
-    ordered = packed[order]
-    built: set[int] = set()
-    for a in sorted(candidates):
-        action = grounding.actions[a]
-        masks = transitions.masks[a]
-        if masks is not None:
-            need, forbid = np.uint64(masks[0]), np.uint64(masks[1])
-            here = ((packed & need) == need) & ((packed & forbid) == 0)
-        else:
-            here = holds_all(action.precondition, packed)
-        source = np.flatnonzero(here & ~terminal)
-        fixed = transitions.fixed[a]
-        if fixed is not None:
-            groups = [(source, fixed)]
-        else:
-            contexts, inverse = np.unique(packed[source] & np.uint64(_read_mask(action.effect)),
-                                          return_inverse=True)
-            if len(contexts) > CONTEXTS:
-                continue
-            groups = [(source[inverse == k],
-                       [transitions._compile(action, o) for o in
-                        outcomes(action.effect, int(context), transitions.merge)])
-                      for k, context in enumerate(contexts)]
-        available[a] = here
-        built.add(a)
-        rows[a].append(np.zeros(0, dtype=np.int64))
-        cols[a].append(np.zeros(0, dtype=np.int64))
-        probs[a].append(np.zeros(0))
-        for states, compiled in groups:
-            for p, add, delete, _, r in compiled:
-                successor = (packed[states] & ~np.uint64(delete)) | np.uint64(add)
-                position = np.minimum(np.searchsorted(ordered, successor), len(ordered) - 1)
-                if not (ordered[position] == successor).all():
-                    raise StateSpaceError(
-                        f"action {action.text} leads from a valid state to one that breaks "
-                        "a functional group; use --states reachable")
-                target = order[position]
-                rows[a].append(states)
-                cols[a].append(target)
-                probs[a].append(np.full(len(states), p))
-                R[a, states] += p * r
-                if goal_reward:
-                    R[a, states] += p * goal_reward * terminal[target]
-    return built
+def _broken(grounding: Grounding, a: int) -> StateSpaceError:
+    return StateSpaceError(f"action {grounding.actions[a].text} leads from a valid state to "
+                           "one that breaks a functional group; use --states reachable")
 
 
 def _assemble(grounding: Grounding, states: tuple[int, ...], transitions: _Transitions,
@@ -381,22 +299,24 @@ def _assemble(grounding: Grounding, states: tuple[int, ...], transitions: _Trans
             f"{S:,} states is more than {REFERENCE_MAX_STATES:,}")
     index = {s: i for i, s in enumerate(states)}
     available = np.zeros((A, S), dtype=bool)
-    if transitions.goal is not None and len(grounding.atoms) <= 64:
-        terminal = holds_all(transitions.goal, np.array(states, dtype=np.uint64))
+    candidates = set() if reference else _vectorizable(grounding, transitions)
+    packed_rows = packed.pack(states, packed.words(grounding)) if candidates else None
+    if transitions.goal is not None and packed_rows is not None:
+        terminal = packed.holds_all(transitions.goal, packed_rows)
     else:
         terminal = np.array([transitions.absorbing(s) for s in states], dtype=bool)
     R = np.zeros((A, S))
     goal_reward = grounding.goal_reward if transitions.goal is not None else 0.0
-    rows: list[list[int]] = [[] for _ in range(A)]
-    cols: list[list[int]] = [[] for _ in range(A)]
-    probs: list[list[float]] = [[] for _ in range(A)]
+    rows: list[Any] = [[] for _ in range(A)]  # per action: a list, or an array (vectorized)
+    cols: list[Any] = [[] for _ in range(A)]
+    probs: list[Any] = [[] for _ in range(A)]
     per_transition = np.zeros((A, S, S)) if reference else None
-    candidates = set() if reference else _vectorizable(grounding, transitions)
     fast: set[int] = set()
-    if candidates:
-        fast = _assemble_vectorized(grounding, np.array(states, dtype=np.uint64), transitions,
-                                    candidates, terminal, goal_reward, available, R, rows,
-                                    cols, probs)
+    entries: list[list[Any]] = [[] for _ in range(A)]
+    if packed_rows is not None:
+        fast = packed.assemble(grounding, packed_rows, transitions, candidates, terminal,
+                               goal_reward, available, R, entries,
+                               lambda a: _broken(grounding, a), CONTEXTS)
     slow = [a for a in range(A) if a not in fast]
     for i, s in enumerate(states if slow else ()):
         if progress is not None and i % 5000 == 4999:
@@ -430,12 +350,14 @@ def _assemble(grounding: Grounding, states: tuple[int, ...], transitions: _Trans
                 rows[a].append(i)
                 cols[a].append(j)
                 probs[a].append(p)
-    P = tuple(sp.csr_matrix((np.concatenate(probs[a]) if a in fast else
-                             np.array(probs[a], dtype=np.float64),
-                             (np.concatenate(rows[a]) if a in fast else
-                              np.array(rows[a], dtype=np.int64),
-                              np.concatenate(cols[a]) if a in fast else
-                              np.array(cols[a], dtype=np.int64))), shape=(S, S))
+    for a in fast:  # the vectorized entries, in the per-state loop's lists' place
+        sources, targets, ps = zip(*entries[a]) if entries[a] else ((), (), ())
+        rows[a] = np.concatenate([np.zeros(0, np.int64), *sources])
+        cols[a] = np.concatenate([np.zeros(0, np.int64), *targets])
+        probs[a] = np.concatenate([np.zeros(0), *ps])
+    P = tuple(sp.csr_matrix((np.asarray(probs[a], dtype=np.float64),
+                             (np.asarray(rows[a], dtype=np.int64),
+                              np.asarray(cols[a], dtype=np.int64))), shape=(S, S))
               for a in range(A))
     if per_transition is not None:  # as pymdptoolbox computes it from (A, S, S)
         R = np.stack([np.multiply(P[a].toarray(), per_transition[a]).sum(1)

@@ -150,3 +150,53 @@ def test_vectorized_assembly_with_groups_and_a_goal(monkeypatch: pytest.MonkeyPa
         fast, slow = assembled_both_ways(text, monkeypatch)
         assert fast.terminal.any() or text is gobot
         assert_same(fast, slow)
+
+
+@st.composite
+def problem_text(draw: st.DrawFn) -> str:
+    domain = draw(domain_text())
+    atoms = [a for a in ATOMS if f"({a})" in domain.split(":predicates", 1)[1].split(")", 1)[0]
+             + ")"] or ["a"]
+    init = draw(st.lists(st.sampled_from(atoms), unique=True))
+    goal = draw(st.one_of(st.none(), literal(atoms)))
+    goal_text = f"(:goal {goal}) (:goal-reward 5)" if goal else ""
+    return (domain + "\n(define (problem p) (:domain random) (:init " +
+            " ".join(f"({a})" for a in init) + f") {goal_text})")
+
+
+def reachable_both_ways(text: str, monkeypatch: pytest.MonkeyPatch) -> tuple[MDP, MDP]:
+    definitions = parse(text)
+    domain = next(d for d in definitions if isinstance(d, Domain))
+    problem = next(d for d in definitions if isinstance(d, Problem))
+    load(domain, problem)
+    grounding = ground(domain, problem)
+    fast = build(grounding, "reachable")
+    with monkeypatch.context() as patch:
+        patch.setattr(mdp_module, "_vectorizable", lambda g, t: set())
+        slow = build(grounding, "reachable")
+    return fast, slow
+
+
+@settings(max_examples=80, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(text=problem_text())
+def test_vectorized_search_meets_states_in_the_same_order(
+        text: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    assert_same(*reachable_both_ways(text, monkeypatch))
+
+
+def test_vectorized_search_on_corpus_problems(corpus: Path,
+                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    base = corpus / "luisenp__mdp-lib" / "data" / "ppddl"
+    for domain_file, problem_file in [
+            ("ippc2008/triangle-tireworld/p01.pddl", None),
+            ("ippc2008/sysAdmin-SLP/domain.pddl", "ippc2008/sysAdmin-SLP/p01-n4-l1-s1.pddl"),
+            ("ippc2008/search-and-rescue/domain.pddl",
+             "ippc2008/search-and-rescue/p01-z4.pddl"),
+            ("ippc2006/elevators/p01.pddl", None)]:
+        text = (base / domain_file).read_text()
+        if problem_file is not None:
+            text += "\n" + (base / problem_file).read_text()
+        fast, slow = reachable_both_ways(text, monkeypatch)
+        assert fast.n_states > 10
+        assert_same(fast, slow)
