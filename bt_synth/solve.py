@@ -97,12 +97,12 @@ def solve(mdp: MDP, discount: float = 0.96, epsilon: float = 1e-6, solver: str =
     q = model.q(optimal_values)
     best = np.where(model.absorbing, 0.0, q.max(axis=0, initial=-np.inf))
     tolerance = TIE_TOLERANCE * max(1.0, float(np.abs(optimal_values).max(initial=0.0)))
-    optimal = tuple(tuple(int(a) for a in np.flatnonzero(q[:, s] >= best[s] - tolerance))
-                    if not model.absorbing[s] else () for s in range(mdp.n_states))
+    within = (q >= best - tolerance) & ~model.absorbing
+    optimal = _sets(within)
     if solver == "pi":
         policy = optimal_policy
     elif mdp.semantics != "reference":
-        policy = _keep_or_repair(policy, optimal, optimal_policy, model.absorbing)
+        policy = _keep_or_repair(policy, within, optimal_policy, model.absorbing)
     values = model.evaluate(policy)
     polished = time.perf_counter()
     return Solution(policy, values, optimal_values, q, optimal, discount, epsilon, solver,
@@ -110,15 +110,22 @@ def solve(mdp: MDP, discount: float = 0.96, epsilon: float = 1e-6, solver: str =
                     {"solve": solved - started, "polish": polished - solved})
 
 
-def _keep_or_repair(policy: np.ndarray, optimal: tuple[tuple[int, ...], ...],
-                    exact: np.ndarray, absorbing: np.ndarray) -> np.ndarray:
+def _sets(within: np.ndarray) -> tuple[tuple[int, ...], ...]:
+    """The actions marked in each column of `within` (A, S) bool, ascending."""
+    states, actions = np.nonzero(within.T)  # ordered by state, then action
+    ends = np.cumsum(np.bincount(states, minlength=within.shape[1])).tolist()
+    flat = actions.tolist()
+    starts = [0, *ends[:-1]]
+    return tuple(tuple(flat[a:b]) for a, b in zip(starts, ends))
+
+
+def _keep_or_repair(policy: np.ndarray, within: np.ndarray, exact: np.ndarray,
+                    absorbing: np.ndarray) -> np.ndarray:
     """Keep the solver's action where it is optimal, else take the polished one."""
-    result = policy.copy()
-    for s, actions in enumerate(optimal):
-        if absorbing[s]:
-            result[s] = -1
-        elif result[s] not in actions:
-            result[s] = exact[s]
+    S = len(policy)
+    kept = (policy >= 0) & within[np.maximum(policy, 0), np.arange(S)]
+    result = np.where(kept, policy, exact)
+    result[absorbing] = -1
     return result
 
 
