@@ -18,12 +18,18 @@ MODELS = (("A", "Action"), ("C", "Condition"), ("S", "Action"))
 Log = list[tuple[str, str]]
 
 
+Record = tuple[str, tuple[tuple[str, str], ...]]
+AFTER = 3  # ticks after the halt: what memory the halt left behind
+
+
 @dataclass(frozen=True)
 class Outcome:
-    """Per tick, the root status (or "error") and the calls made; then the final halt's."""
+    """Per tick, the root status (or "error") and the calls made; the halt's calls; then
+    `AFTER` more ticks and a last halt, as records."""
 
-    ticks: tuple[tuple[str, tuple[tuple[str, str], ...]], ...]
+    ticks: tuple[Record, ...]
     halt: tuple[tuple[str, str], ...]
+    after: tuple[Record, ...] = ()
 
 
 def document(root: Node) -> Tree:
@@ -78,20 +84,33 @@ def run_engine(root: Node, scripts: dict[str, list[str]], ticks: int,
     registry.stateful_action("S", call("start"), call("running"),
                              lambda leaf: s.log.append((leaf.name, "halted")))
     engine = Engine(document(root), registry, trace=False)
-    results = []
-    for _ in range(ticks):
-        try:
-            status = str(engine.tick(exactly_once=exactly_once))
-        except TickError:
-            results.append(("error", tuple(s.log)))
-            return Outcome(tuple(results), ())
-        except Runaway:
-            results.append(("runaway", tuple(s.log)))
-            return Outcome(tuple(results), ())
-        results.append((status, tuple(s.log)))
-        s.log.clear()
+
+    def run(count: int) -> tuple[list[Record], bool]:
+        results: list[Record] = []
+        for _ in range(count):
+            try:
+                status = str(engine.tick(exactly_once=exactly_once))
+            except TickError:
+                results.append(("error", tuple(s.log)))
+                return results, False
+            except Runaway:
+                results.append(("runaway", tuple(s.log)))
+                return results, False
+            results.append((status, tuple(s.log)))
+            s.log.clear()
+        return results, True
+
+    results, ok = run(ticks)
+    if not ok:
+        return Outcome(tuple(results), ())
     engine.halt()
-    return Outcome(tuple(results), tuple(s.log))
+    halt = tuple(s.log)
+    s.log.clear()
+    after, ok = run(AFTER)
+    if ok:
+        engine.halt()
+        after.append(("halt", tuple(s.log)))
+    return Outcome(tuple(results), halt, tuple(after))
 
 
 def run_btcpp(bt: object, root: Node, scripts: dict[str, list[str]], ticks: int,
@@ -110,23 +129,34 @@ def run_btcpp(bt: object, root: Node, scripts: dict[str, list[str]], ticks: int,
         "S", call("start"), call("running"),
         lambda node: s.log.append((node.name(), "halted")))
     tree = factory.create_tree_from_text(to_xml(document(root)))
-    results = []
-    for _ in range(ticks):
-        try:
-            status = tree.tick_exactly_once() if exactly_once else tree.tick_once()
-        except Exception as error:  # BT.CPP's LogicError, whatever the bindings make of it
-            runaway = s.total > BUDGET or "Runaway" in str(error)
-            results.append(("runaway" if runaway else "error", tuple(s.log)))
-            s.total = -BUDGET * 1000
+
+    def run(count: int) -> tuple[list[Record], bool]:
+        results: list[Record] = []
+        for _ in range(count):
+            try:
+                status = tree.tick_exactly_once() if exactly_once else tree.tick_once()
+            except Exception as error:  # BT.CPP's LogicError, whatever the bindings make
+                runaway = s.total > BUDGET or "Runaway" in str(error)
+                results.append(("runaway" if runaway else "error", tuple(s.log)))
+                s.total = -BUDGET * 1000  # let the tree's destructor halt it quietly
+                return results, False
+            if s.total > BUDGET:  # the bindings report a callback's exception as FAILURE
+                results.append(("runaway", tuple(s.log)))
+                s.total = -BUDGET * 1000
+                return results, False
+            results.append((status.name, tuple(s.log)))
             s.log.clear()
-            return Outcome(tuple(results), ())
-        if s.total > BUDGET:  # the bindings report a callback's exception as FAILURE
-            results.append(("runaway", tuple(s.log)))
-            s.total = -BUDGET * 1000  # let the tree's destructor halt it quietly
-            return Outcome(tuple(results), ())
-        results.append((status.name, tuple(s.log)))
-        s.log.clear()
+        return results, True
+
+    results, ok = run(ticks)
+    if not ok:
+        return Outcome(tuple(results), ())
     tree.halt_tree()
     halt = tuple(s.log)
+    s.log.clear()
+    after, ok = run(AFTER)
+    if ok:
+        tree.halt_tree()
+        after.append(("halt", tuple(s.log)))
     s.log = []  # the tree's destructor may halt again; that is not part of the run
-    return Outcome(tuple(results), halt)
+    return Outcome(tuple(results), halt, tuple(after))

@@ -76,6 +76,14 @@ def test_sequence_with_memory_retries_the_failed_child_not_the_first() -> None:
         (R, ["a.tick"]), (F, ["b.tick"]), (S, ["b.tick"]), (R, ["a.tick"]), ("halt", [])]
 
 
+def test_sequence_with_memory_keeps_its_place_even_across_a_halt() -> None:
+    # BT.CPP 4.8: halting the tree does not send SequenceWithMemory back to its first child.
+    tree = ctrl("SequenceWithMemory", act("a"), slow("b"))
+    outcome = run_engine(tree, {"a": [S], "b": [R]}, 2, True)
+    assert outcome.halt == (("b", "halted"),)
+    assert outcome.after[0] == (R, (("b", "start"),))
+
+
 def test_sequence_with_memory_finishes_in_one_tick_once_woken() -> None:
     tree = ctrl("SequenceWithMemory", act("a"), act("b"))
     assert calls(tree, {"a": [S], "b": [S]}, 1, exactly_once=False) == [
