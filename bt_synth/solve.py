@@ -79,7 +79,7 @@ def solve(mdp: MDP, discount: float = 0.96, epsilon: float = 1e-6, solver: str =
         zeros = np.zeros(mdp.n_states)
         return Solution(np.full(mdp.n_states, -1), zeros, zeros, np.zeros((0, mdp.n_states)),
                         ((),) * mdp.n_states, discount, epsilon, solver, 0, 0.0)
-    model = _Stacked(mdp, discount)
+    model = _model(mdp, discount)
     if mdp.semantics == "reference":
         policy, iterations, residual = _reference_policy(mdp, discount)
         solver, epsilon = "mdptoolbox (reference)", 0.01
@@ -153,6 +153,9 @@ class _Stacked:
         self.R = np.where(self.mask, mdp.R, -np.inf)
         self.sweeps = 0
 
+    def lowest_reward(self) -> float:
+        return float(self.R[self.mask].min(initial=0.0))
+
     def q(self, V: np.ndarray) -> np.ndarray:
         Q: np.ndarray = (self.P @ V).reshape(self.A, self.S)
         Q *= self.gamma
@@ -195,7 +198,7 @@ class _Stacked:
         threshold = epsilon * (1 - self.gamma) / (2 * self.gamma)
         lift = self.gamma / (1 - self.gamma) if partial and self.stochastic else 0.0
         absorbing = np.flatnonzero(self.absorbing)
-        low = min(0.0, float(self.R[self.mask].min(initial=0.0))) / (1 - self.gamma)
+        low = min(0.0, self.lowest_reward()) / (1 - self.gamma)
         V = np.where(self.absorbing, 0.0, low)  # a lower bound, so that TV ≥ V throughout
         iterations = self.sweeps = 0
         while True:
@@ -272,6 +275,120 @@ class _Stacked:
                 return policy, V, step
             policy[better] = Q[:, better].argmax(axis=0)
         raise SolverError("policy iteration did not settle in 1000 steps")
+
+
+class _Pairs(_Stacked):
+    """The MDP as one CSR row per selectable (action, state) pair, ordered by state and
+    then action: for models where most actions apply in few states (IPPC problems: 1 % of
+    A·S on triangle-tireworld p04), where the stacked (A·S, S) matrix and its (A, S) arrays
+    would be mostly empty rows.  Backups take each state's best pair with `reduceat`;
+    ties go to the lowest action, as in `_Stacked`."""
+
+    def __init__(self, mdp: MDP, discount: float) -> None:
+        self.mdp = mdp
+        self.S, self.A = mdp.n_states, mdp.n_actions
+        self.gamma = discount
+        self.mask = mdp.selectable
+        self.absorbing = mdp.terminal | mdp.dead_end
+        self.stochastic = True
+        blocks, actions, states = [], [], []
+        for a in range(self.A):
+            where = np.flatnonzero(self.mask[a])
+            blocks.append(mdp.P[a][where])
+            actions.append(np.full(len(where), a, dtype=np.int64))
+            states.append(where.astype(np.int64))
+        pair_action, pair_state = np.concatenate(actions), np.concatenate(states)
+        order = np.lexsort((pair_action, pair_state))
+        self.pair_action, self.pair_state = pair_action[order], pair_state[order]
+        self.P = sp.vstack(blocks, format="csr")[order] if blocks else sp.csr_matrix((0, self.S))
+        self.pair_reward = mdp.R[self.pair_action, self.pair_state]
+        self.key = self.pair_state * self.A + self.pair_action  # sorted
+        self.starts = np.flatnonzero(np.r_[True, self.pair_state[1:] != self.pair_state[:-1]]) \
+            if len(self.key) else np.zeros(0, dtype=np.int64)
+        self.owners = self.pair_state[self.starts]
+        self.sweeps = 0
+
+    def lowest_reward(self) -> float:
+        return float(self.pair_reward.min(initial=0.0))
+
+    def pair_q(self, V: np.ndarray) -> np.ndarray:
+        Q: np.ndarray = self.P @ V
+        Q *= self.gamma
+        Q += self.pair_reward
+        return Q
+
+    def q(self, V: np.ndarray) -> np.ndarray:
+        Q = np.full((self.A, self.S), -np.inf)
+        Q[self.pair_action, self.pair_state] = self.pair_q(V)
+        return Q
+
+    def _best(self, qp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(each state's best Q, −inf without pairs; its lowest action at the best, −1)."""
+        best = np.full(self.S, -np.inf)
+        policy = np.full(self.S, -1, dtype=np.int64)
+        if len(qp):
+            best[self.owners] = np.maximum.reduceat(qp, self.starts)
+            at_best = np.flatnonzero(qp == best[self.pair_state])
+            owner = self.pair_state[at_best]
+            first = at_best[np.r_[True, owner[1:] != owner[:-1]]]
+            policy[self.pair_state[first]] = self.pair_action[first]
+        return best, policy
+
+    def backup(self, V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        TV, policy = self._best(self.pair_q(V))
+        TV[self.absorbing] = 0.0
+        policy[self.absorbing] = -1
+        return TV, policy
+
+    def first_policy(self) -> np.ndarray:
+        policy = np.full(self.S, -1, dtype=np.int64)
+        policy[self.owners] = self.pair_action[self.starts]
+        policy[self.absorbing] = -1
+        return policy
+
+    def _pairs_of(self, policy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(the pair of each state's action, clipped; whether that pair exists)."""
+        taken = policy >= 0
+        wanted = np.arange(self.S) * self.A + np.maximum(policy, 0)
+        if not len(self.key):
+            return np.zeros(self.S, dtype=np.int64), np.zeros(self.S, dtype=bool)
+        position = np.minimum(np.searchsorted(self.key, wanted), len(self.key) - 1)
+        return position, taken & (self.key[position] == wanted)
+
+    def restricted(self, policy: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray]:
+        if not len(self.key):
+            return sp.csr_matrix((self.S, self.S)), np.zeros(self.S)
+        position, valid = self._pairs_of(policy)
+        matrix = self.P[position]
+        if not valid.all():
+            matrix.data[np.repeat(~valid, np.diff(matrix.indptr))] = 0.0
+        return matrix, np.where(valid, self.pair_reward[position], 0.0)
+
+    def polish(self, policy: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+        policy = policy.copy()
+        if self.A == 0:
+            return policy, np.zeros(self.S), 0
+        for step in range(1, 1001):
+            V = self.evaluate(policy)
+            qp = self.pair_q(V)
+            tolerance = TIE_TOLERANCE * max(1.0, float(np.abs(V).max(initial=0.0)))
+            position, valid = self._pairs_of(policy)
+            current = np.where(valid, qp[position] if len(qp) else 0.0,
+                               np.where(policy >= 0, -np.inf, 0.0))
+            best, greedy = self._best(qp)
+            better = ~self.absorbing & (best > current + tolerance)
+            if not better.any():
+                return policy, V, step
+            policy[better] = greedy[better]
+        raise SolverError("policy iteration did not settle in 1000 steps")
+
+
+def _model(mdp: MDP, discount: float) -> _Stacked:
+    """`_Pairs` where at most half the (action, state) pairs can be chosen, else `_Stacked`."""
+    if mdp.semantics != "reference" and mdp.n_actions and \
+            int(mdp.selectable.sum()) <= mdp.n_actions * mdp.n_states // 2:
+        return _Pairs(mdp, discount)
+    return _Stacked(mdp, discount)
 
 
 # ---------------------------------------------------------------- pymdptoolbox
@@ -385,7 +502,7 @@ def policy_table(mdp: MDP, solution: Solution) -> dict[str, object]:
 def evaluate_policy(mdp: MDP, discount: float, policy: np.ndarray) -> np.ndarray:
     """The exact value (S,) of `policy` (S,) int64; where it is −1 or names an action that
     cannot be taken, the robot stops there: no reward, and value 0 from then on."""
-    model = _Stacked(mdp, discount)
+    model = _model(mdp, discount)
     S = mdp.n_states
     if model.A == 0:
         return np.zeros(S)

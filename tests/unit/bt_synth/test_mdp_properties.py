@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from bt_synth.ground import ground
 from bt_synth import mdp as mdp_module
+from bt_synth import solve as solve_module
 from bt_synth.mdp import MDP, build
 from bt_synth.solve import _Stacked, solve
 from ppddl import load, parse
@@ -200,3 +201,26 @@ def test_vectorized_search_on_corpus_problems(corpus: Path,
         fast, slow = reachable_both_ways(text, monkeypatch)
         assert fast.n_states > 10
         assert_same(fast, slow)
+
+
+@settings(max_examples=100, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(text=problem_text(), gamma=st.sampled_from([0.5, 0.9, 0.99]),
+       solver=st.sampled_from(["mpi", "vi", "pi"]))
+def test_pairs_and_stacked_models_solve_alike(text: str, gamma: float, solver: str,
+                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    # The solver keeps one row per selectable (action, state) pair when most are not; the
+    # dense stacking is the other layout.  Both must give the same exact answer.
+    fast, _ = reachable_both_ways(text, monkeypatch)
+    results = []
+    for layout in ("_Pairs", "_Stacked"):
+        with monkeypatch.context() as patch:
+            patch.setattr(solve_module, "_model", getattr(solve_module, layout))
+            results.append(solve(fast, gamma, solver=solver))
+    pairs, stacked = results
+    assert np.array_equal(pairs.policy, stacked.policy)
+    assert pairs.optimal == stacked.optimal
+    assert np.allclose(pairs.values, stacked.values, rtol=0, atol=1e-9)
+    assert np.array_equal(np.isinf(pairs.q), np.isinf(stacked.q))
+    finite = np.isfinite(stacked.q)
+    assert np.allclose(pairs.q[finite], stacked.q[finite], rtol=0, atol=1e-9)
