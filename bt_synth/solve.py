@@ -1,8 +1,9 @@
 """Solve an MDP exactly: the optimal value, and every optimal action of every state.
 
 The default solver is value iteration accelerated by partial policy evaluation (modified
-policy iteration, Puterman 1994 §6.5) over the stacked sparse matrices: one sparse product
-per Bellman backup.  It stops when ‖TV − V‖∞ < ε(1−γ)/2γ, which guarantees that the greedy
+policy iteration, Puterman 1994 §6.5) over the stacked sparse matrices — all A·S rows, or
+only the selectable (action, state) pairs when most are not — one sparse product per
+Bellman backup.  It stops when ‖TV − V‖∞ < ε(1−γ)/2γ, which guarantees that the greedy
 policy is ε-optimal (Puterman Thm 6.3.1; the bound holds for any V, not only VI iterates).
 An exact polish follows: the policy is evaluated by a sparse linear solve and improved until
 no action is better by more than the tolerance (policy iteration, Howard 1960), so the
