@@ -292,16 +292,20 @@ class _Pairs(_Stacked):
         self.mask = mdp.selectable
         self.absorbing = mdp.terminal | mdp.dead_end
         self.stochastic = True
-        blocks, actions, states = [], [], []
-        for a in range(self.A):
-            where = np.flatnonzero(self.mask[a])
-            blocks.append(mdp.P[a][where])
-            actions.append(np.full(len(where), a, dtype=np.int64))
-            states.append(where.astype(np.int64))
-        pair_action, pair_state = np.concatenate(actions), np.concatenate(states)
+        pair_action, pair_state = np.nonzero(self.mask)  # by action, then state
+        # A row of P[a] is empty exactly where `a` cannot be chosen, so the entries of all
+        # P[a], one after another, are the pairs' rows in this order.
+        lengths = np.concatenate([np.diff(m.indptr)[self.mask[a]]
+                                  for a, m in enumerate(mdp.P)])
+        data = np.concatenate([m.data for m in mdp.P])
+        columns = np.concatenate([m.indices for m in mdp.P])
+        by_action = sp.csr_matrix((data, columns, np.concatenate([[0], np.cumsum(lengths)])),
+                                  shape=(len(pair_action), self.S))
+        assert by_action.nnz == sum(m.nnz for m in mdp.P)
         order = np.lexsort((pair_action, pair_state))
-        self.pair_action, self.pair_state = pair_action[order], pair_state[order]
-        self.P = sp.vstack(blocks, format="csr")[order] if blocks else sp.csr_matrix((0, self.S))
+        self.pair_action = pair_action[order].astype(np.int64)
+        self.pair_state = pair_state[order].astype(np.int64)
+        self.P = by_action[order]
         self.pair_reward = mdp.R[self.pair_action, self.pair_state]
         self.key = self.pair_state * self.A + self.pair_action  # sorted
         self.starts = np.flatnonzero(np.r_[True, self.pair_state[1:] != self.pair_state[:-1]]) \
