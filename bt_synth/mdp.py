@@ -95,7 +95,8 @@ def build(grounding: Grounding, mode: str = "valid", max_states: int = MAX_STATE
     transitions = _Transitions(grounding)
     if mode == "valid":
         states = _valid_states(grounding, max_states)
-    elif mode == "reachable" and _vectorizable(grounding, transitions):
+    elif mode == "reachable" and _vectorizable(grounding, transitions) and \
+            len(grounding.actions) <= VECTOR_MAX_ACTIONS:
         if not grounding.initial:
             raise BtsynthError("--states reachable needs a problem with :init")
         states = packed.reachable(grounding, transitions, max_states, progress,
@@ -273,6 +274,7 @@ class _Transitions:
 
 
 CONTEXTS = 4096  # distinct `when` contexts up to which an action is built vectorized
+VECTOR_MAX_ACTIONS = 5000  # beyond this, the search goes a state at a time
 
 
 def _vectorizable(grounding: Grounding, transitions: _Transitions) -> set[int]:
@@ -299,7 +301,9 @@ def _assemble(grounding: Grounding, states: tuple[int, ...], transitions: _Trans
             f"{S:,} states is more than {REFERENCE_MAX_STATES:,}")
     index = {s: i for i, s in enumerate(states)}
     available = np.zeros((A, S), dtype=bool)
-    candidates = set() if reference else _vectorizable(grounding, transitions)
+    # Per action over all states pays when there are more states than actions; with
+    # many actions and few states, the successor generator's per-state loop is faster.
+    candidates = set() if reference or S < A else _vectorizable(grounding, transitions)
     packed_rows = packed.pack(states, packed.words(grounding)) if candidates else None
     if transitions.goal is not None and packed_rows is not None:
         terminal = packed.holds_all(transitions.goal, packed_rows)

@@ -178,7 +178,7 @@ def reachable(grounding: Grounding, transitions: _Transitions, max_states: int,
         actions: list[np.ndarray] = []
         ranks: list[np.ndarray] = []
         found: list[np.ndarray] = []
-        for a in range(len(grounding.actions)):
+        for a in _candidates(transitions, frontier):
             source = np.flatnonzero(applicable_rows(grounding, transitions, a, frontier)
                                     & expand)
             groups = contexts(grounding, transitions, a, frontier, source) or []
@@ -206,6 +206,19 @@ def reachable(grounding: Grounding, transitions: _Transitions, max_states: int,
         if progress is not None:
             progress(total)
     return tuple(unpack(np.concatenate(levels)))
+
+
+def _candidates(transitions: _Transitions, rows: np.ndarray) -> list[int]:
+    """The actions that may apply to some row: those needing no atom, and those filed
+    (by the successor generator) under an atom true in some row."""
+    present = np.bitwise_or.reduce(rows, axis=0) if len(rows) else np.zeros(rows.shape[1])
+    found = set(transitions.unkeyed)
+    for w, word in enumerate(int(x) for x in present):
+        while word:
+            low = word & -word
+            word ^= low
+            found.update(transitions.buckets.get(64 * w + low.bit_length() - 1, ()))
+    return sorted(found)
 
 
 def assemble(grounding: Grounding, rows: np.ndarray, transitions: _Transitions,
