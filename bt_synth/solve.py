@@ -267,15 +267,21 @@ class _Stacked:
             return policy, np.zeros(self.S), 0
         for step in range(1, 1001):
             V = self.evaluate(policy)
-            Q = self.q(V)
             tolerance = TIE_TOLERANCE * max(1.0, float(np.abs(V).max(initial=0.0)))
-            current = np.where(policy >= 0, Q[np.maximum(policy, 0), np.arange(self.S)], 0.0)
-            best = Q.max(axis=0, initial=-np.inf)
+            current, best, greedy = self.compare(V, policy)
             better = ~self.absorbing & (best > current + tolerance)
             if not better.any():
                 return policy, V, step
-            policy[better] = Q[:, better].argmax(axis=0)
+            policy[better] = greedy[better]
         raise SolverError("policy iteration did not settle in 1000 steps")
+
+    def compare(self, V: np.ndarray, policy: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Under V: the Q of each state's action in `policy` (−inf if it cannot be chosen,
+        0 for none), the best Q, and the lowest action reaching it."""
+        Q = self.q(V)
+        current = np.where(policy >= 0, Q[np.maximum(policy, 0), np.arange(self.S)], 0.0)
+        return current, Q.max(axis=0, initial=-np.inf), Q.argmax(axis=0)
 
 
 class _Pairs(_Stacked):
@@ -369,23 +375,14 @@ class _Pairs(_Stacked):
             matrix.data[np.repeat(~valid, np.diff(matrix.indptr))] = 0.0
         return matrix, np.where(valid, self.pair_reward[position], 0.0)
 
-    def polish(self, policy: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
-        policy = policy.copy()
-        if self.A == 0:
-            return policy, np.zeros(self.S), 0
-        for step in range(1, 1001):
-            V = self.evaluate(policy)
-            qp = self.pair_q(V)
-            tolerance = TIE_TOLERANCE * max(1.0, float(np.abs(V).max(initial=0.0)))
-            position, valid = self._pairs_of(policy)
-            current = np.where(valid, qp[position] if len(qp) else 0.0,
-                               np.where(policy >= 0, -np.inf, 0.0))
-            best, greedy = self._best(qp)
-            better = ~self.absorbing & (best > current + tolerance)
-            if not better.any():
-                return policy, V, step
-            policy[better] = greedy[better]
-        raise SolverError("policy iteration did not settle in 1000 steps")
+    def compare(self, V: np.ndarray, policy: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        qp = self.pair_q(V)
+        position, valid = self._pairs_of(policy)
+        current = np.where(valid, qp[position] if len(qp) else 0.0,
+                           np.where(policy >= 0, -np.inf, 0.0))
+        best, greedy = self._best(qp)
+        return current, best, greedy
 
 
 def _model(mdp: MDP, discount: float) -> _Stacked:
