@@ -85,32 +85,15 @@ def run_engine(root: Node, scripts: dict[str, list[str]], ticks: int,
                              lambda leaf: s.log.append((leaf.name, "halted")))
     engine = Engine(document(root), registry, trace=False)
 
-    def run(count: int) -> tuple[list[Record], bool]:
-        results: list[Record] = []
-        for _ in range(count):
-            try:
-                status = str(engine.tick(exactly_once=exactly_once))
-            except TickError:
-                results.append(("error", tuple(s.log)))
-                return results, False
-            except Runaway:
-                results.append(("runaway", tuple(s.log)))
-                return results, False
-            results.append((status, tuple(s.log)))
-            s.log.clear()
-        return results, True
+    def tick() -> str:
+        try:
+            return str(engine.tick(exactly_once=exactly_once))
+        except TickError:
+            raise Stopped("error") from None
+        except Runaway:
+            raise Stopped("runaway") from None
 
-    results, ok = run(ticks)
-    if not ok:
-        return Outcome(tuple(results), ())
-    engine.halt()
-    halt = tuple(s.log)
-    s.log.clear()
-    after, ok = run(AFTER)
-    if ok:
-        engine.halt()
-        after.append(("halt", tuple(s.log)))
-    return Outcome(tuple(results), halt, tuple(after))
+    return drive(s, tick, engine.halt, ticks)
 
 
 def run_btcpp(bt: object, root: Node, scripts: dict[str, list[str]], ticks: int,
@@ -130,33 +113,54 @@ def run_btcpp(bt: object, root: Node, scripts: dict[str, list[str]], ticks: int,
         lambda node: s.log.append((node.name(), "halted")))
     tree = factory.create_tree_from_text(to_xml(document(root)))
 
+    def tick() -> str:
+        try:
+            status = tree.tick_exactly_once() if exactly_once else tree.tick_once()
+        except Exception as error:  # BT.CPP's LogicError, whatever the bindings make of it
+            runaway = s.total > BUDGET or "Runaway" in str(error)
+            s.total = -BUDGET * 1000  # let the tree's destructor halt it quietly
+            raise Stopped("runaway" if runaway else "error") from None
+        if s.total > BUDGET:  # the bindings report a callback's exception as FAILURE
+            s.total = -BUDGET * 1000
+            raise Stopped("runaway")
+        return str(status.name)
+
+    outcome = drive(s, tick, tree.halt_tree, ticks)
+    s.log = []  # the tree's destructor may halt again; that is not part of the run
+    return outcome
+
+
+class Stopped(Exception):
+    """A tick that ended in an error or ran away: the run stops there."""
+
+    def __init__(self, kind: str) -> None:
+        self.kind = kind
+
+
+def drive(s: Scripts, tick: Callable[[], str], halt: Callable[[], None],
+          ticks: int) -> Outcome:
+    """Tick `ticks` times, halt, tick `AFTER` more times, halt; record every call."""
+
     def run(count: int) -> tuple[list[Record], bool]:
         results: list[Record] = []
         for _ in range(count):
             try:
-                status = tree.tick_exactly_once() if exactly_once else tree.tick_once()
-            except Exception as error:  # BT.CPP's LogicError, whatever the bindings make
-                runaway = s.total > BUDGET or "Runaway" in str(error)
-                results.append(("runaway" if runaway else "error", tuple(s.log)))
-                s.total = -BUDGET * 1000  # let the tree's destructor halt it quietly
+                status = tick()
+            except Stopped as stop:
+                results.append((stop.kind, tuple(s.log)))
                 return results, False
-            if s.total > BUDGET:  # the bindings report a callback's exception as FAILURE
-                results.append(("runaway", tuple(s.log)))
-                s.total = -BUDGET * 1000
-                return results, False
-            results.append((status.name, tuple(s.log)))
+            results.append((status, tuple(s.log)))
             s.log.clear()
         return results, True
 
     results, ok = run(ticks)
     if not ok:
         return Outcome(tuple(results), ())
-    tree.halt_tree()
-    halt = tuple(s.log)
+    halt()
+    halted = tuple(s.log)
     s.log.clear()
     after, ok = run(AFTER)
     if ok:
-        tree.halt_tree()
+        halt()
         after.append(("halt", tuple(s.log)))
-    s.log = []  # the tree's destructor may halt again; that is not part of the run
-    return Outcome(tuple(results), halt, tuple(after))
+    return Outcome(tuple(results), halted, tuple(after))
