@@ -12,6 +12,7 @@ from pathlib import Path
 from btsynth.commands import Commands
 
 STUDIES: dict[str, str] = {"aba": "btsynth.studies.aba", "gobot": "btsynth.studies.gobot",
+                           "gobot-loop": "btsynth.studies.gobot_loop",
                            "nao-imitation": "btsynth.studies.nao_imitation",
                            "nao-prompting": "btsynth.studies.nao_prompting"}
 """`btsynth study NAME` → the module that runs that study."""

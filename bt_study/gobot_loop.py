@@ -1,0 +1,821 @@
+"""Closing GoBot's loop: the study's sessions → `fit` → recompile → the refit tree, held out.
+
+The GoBot paper ends (§6.2): "we only had limited data to inform the synthesis of the S-BT
+... In future work, we aim to incorporate the data collected from our evaluation sessions
+... to more accurately represent the reality of the child mobility domain".  This study
+does that in the simulated world (`bt_runtime.mocks.gobot`):
+
+1. **Sessions as the paper ran them** (§4, §4.2; `bt_study.gobot`): each simulated child
+   plays control, M-BT and S-BT phases back to back in a Latin-square order.  Each tree
+   phase's log becomes transitions with `bt_synth.fit.from_steps` (one decision while the
+   root is RUNNING: from the atoms when the action started to those after it ended); the
+   control phase ticks no action and gives none.  A tree gives data only on the (state,
+   action) pairs it takes: every other `probabilistic` of the model keeps its written
+   numbers (`coverage` says which tree informs which branch).
+2. **For each N** of `sessions` (nested: the first N sessions of one stream), fit the
+   model's probabilities to the first N sessions (`bt_synth.fit`, Dirichlet prior),
+   rewrite the file in place (`fit.rewrite`), recompile it (`bt_synth.pipeline`) and
+   compare the refit tree with the S-BT under the fitted model (`bt_synth.diff.behaviour`).
+3. **The world's numbers**: what `fit` estimates is the frequency of each branch among the
+   transitions it explains.  Measured on a large sample of further sessions of the same
+   study (the limit the fitted numbers approach as N grows) and on a robot that picks a
+   uniformly random action at every decision (every branch gets data).  If the discretized
+   state were Markov in this world, both samples would show the same successor
+   distribution for every (state, action); `markov` says how far apart they are.
+4. **Held out**: a fixed set of new children (the same for every N, spawned from the seed)
+   meets every tree — the inactive robot, the M-BT, the S-BT, each refit tree, and the trees
+   compiled from the world's numbers — each in a fresh phase with the same random stream
+   per child (common random numbers: the child, its start and its draws are the same in
+   every condition, so the paired differences come from the trees).  Measures as the
+   paper's (`bt_study.gobot_measures`), and the model's own reward measured in the world:
+   the share of decisions after which the child moves toward the robot, less the share
+   after which it moves away.  Refit against S-BT: paired t (Tukey with two conditions),
+   Wilcoxon signed-rank and the paper's counts (`bt_study.stats`).
+
+Randomness: one `numpy.random.Generator(seed)` and its spawned streams, in a fixed layout:
+0 and 1 are exactly `bt_study.gobot.plan`'s (so the sessions are those of `btsynth study
+gobot --no-lidar --seed S`, the first N of them for N participants), 2 the held-out
+children, 3 the world's sample of sessions, 4 the random robot.  Same seed, same results.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections import Counter
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from bt_runtime.engine import Engine, Leaf, LoadError
+from bt_runtime.mocks import run as tick_all
+from bt_runtime.mocks.gobot import MOTIONS, ZONES, GobotRun, GobotWorld
+from bt_runtime.mocks.gobot_config import World
+from bt_runtime.mocks.gobot_population import Child, sample_child
+from bt_runtime.spec import Node, Tree, control, leaf, model_id, to_xml
+from bt_study.design import Progress, StudyPlan, no_progress, plan_study, sample_participants
+from bt_study.errors import StudyError
+from bt_study.gobot import CONTROL, COUNTS, MANUAL, MEASURES, PAPER_CONDITIONS, SYNTHESIZED, plan
+from bt_study.gobot_measures import PhaseMeasures, run_phase
+from bt_study.stats import count_paired, describe, signed_rank, tukey_paired
+from bt_synth import diff, pipeline
+from bt_synth import fit as fitting
+from bt_synth.fit import Fit, Transition
+from bt_synth.model_numbers import Catalogue
+from bt_synth.options import Options
+from bt_synth.pipeline import Run
+from ppddl.ast import Domain, FluentValue, Problem
+from ppddl.parser import parse
+from ppddl.printer import print_effect
+
+SESSIONS = (1, 3, 11, 30)
+"""The issue's session counts: one child, a few, the paper's 11, about three studies."""
+CHILDREN = 30
+"""Held-out children (more than the paper's 11: the comparison is paired and simulated)."""
+WORLD_SESSIONS = 300
+"""Sessions of the world's sample under the study's trees: ten times the largest N."""
+EXPLORE_PHASES = 600
+"""Five-minute phases of the random robot: about 60,000 decisions, ~800 per (state, action)."""
+TRAINING, HELD_OUT, WORLD, EXPLORE = 0, 2, 3, 4  # the seed's streams (1: training phases)
+LIMIT, RANDOM = "limit", "random"
+STUDY_LIMIT, EXPLORED = "refit-limit", "refit-random"
+"""The trees compiled from the world's numbers: under the study's trees (the refit trees'
+limit as N grows) and under the random robot (every branch measured)."""
+SAMPLES = {LIMIT: "study_trees", RANDOM: "random_robot"}
+MIN_COMPARED = 100
+"""Decisions of one (state, action) in each sample for the Markov comparison."""
+SHORT = {  # the paper's abbreviations of the conditions (§3.2)
+    "(infant-robot-distance direct-social-interaction)": "DSI",
+    "(infant-robot-distance social-interaction)": "SI",
+    "(infant-robot-distance solitary-play)": "SP",
+    "(infant-activity moving-toward)": "MT", "(infant-activity moving-away)": "MA",
+    "(infant-activity stationary)": "S",
+}
+ACTION_SHORT = {  # and of the actions; sounds is "S" there too, so the reports spell actions
+    "(follow)": "F", "(keep-away)": "KA", "(bubbles)": "B", "(lights)": "L", "(sounds)": "S",
+    "(keep-away-bubbles)": "KA+B", "(follow-sounds)": "F+S", "(bubbles-lights-sounds)": "B+L+S",
+}
+TOWARD, AWAY = MOTIONS[0], MOTIONS[1]
+
+
+def refit_name(n: int) -> str:
+    return f"refit-{n}"
+
+
+# ---------------------------------------------------------------- the model, compiled
+
+
+@dataclass(frozen=True)
+class Model:
+    """A model's text and its compile: the pipeline's run and the tree."""
+
+    text: str
+    run: Run
+    tree: Tree
+
+    @property
+    def xml(self) -> str:
+        return to_xml(self.tree)
+
+    @property
+    def nodes(self) -> int:
+        return self.tree.counts()["total"]
+
+
+def compile_text(text: str, path: str, options: Options = Options()) -> Model:
+    """Parse `text` (a domain and, optionally, its problem in one file) and compile it
+    through `bt_synth.pipeline` as `btsynth compile` does."""
+    definitions = parse(text, path, options.dialect)
+    domains = [d for d in definitions if isinstance(d, Domain)]
+    problems = [d for d in definitions if isinstance(d, Problem)]
+    if len(domains) != 1 or len(problems) > 1:
+        raise StudyError(f"{path}: the GoBot loop needs one domain (and at most one problem) "
+                         "in one file, to rewrite its numbers in place")
+    result = pipeline.run(domains[0], problems[0] if problems else None, options)
+    if result.synthesis is None:
+        raise StudyError(f"{path}: the pipeline built no tree")
+    return Model(text, result, result.synthesis.tree)
+
+
+# ---------------------------------------------------------------- decisions in a log
+
+
+@dataclass(frozen=True, slots=True)
+class Decisions:
+    """The transitions of one phase (`from_steps`) and the decisions it left out."""
+
+    transitions: tuple[Transition, ...]
+    skipped: Mapping[str, int]
+
+    @property
+    def outcomes(self) -> tuple[int, int, int]:
+        """Decisions, and after how many of them the child moved toward / away."""
+        toward = sum(TOWARD in t.next_true_atoms for t in self.transitions)
+        away = sum(AWAY in t.next_true_atoms for t in self.transitions)
+        return len(self.transitions), toward, away
+
+
+def decisions(run: GobotRun, source: str) -> Decisions:
+    """The decisions of a run, as `btsynth fit` reads its `simulate --json` log."""
+    steps = [{"true_atoms": list(s.true_atoms), "actions": list(s.actions),
+              "status": str(s.status)} for s in run.steps]
+    transitions, skipped = fitting.from_steps(steps, source)
+    return Decisions(tuple(transitions), dict(sorted(skipped.items())))
+
+
+# ---------------------------------------------------------------- sessions as the paper's
+
+
+@dataclass(frozen=True)
+class Recorded:
+    """One session as the paper ran it: who, the order, each phase's measures and
+    decisions (the control phase's are all idle)."""
+
+    id: str
+    child: Child
+    order: tuple[str, ...]
+    measures: Mapping[str, PhaseMeasures]
+    phases: Mapping[str, Decisions]
+
+    @property
+    def transitions(self) -> tuple[Transition, ...]:
+        """The session's transitions, in the order its phases ran."""
+        return tuple(t for name in self.order for t in self.phases[name].transitions)
+
+    def as_json(self) -> dict[str, Any]:
+        return {"id": self.id, "age": round(self.child.age, 3), "order": list(self.order),
+                "transitions": {c: len(self.phases[c].transitions) for c in self.order},
+                "skipped": {c: dict(self.phases[c].skipped) for c in self.order},
+                "measures": {c: self.measures[c].as_json() for c in self.order}}
+
+
+Tick = Callable[[str], None]
+"""One unit of work done, with its label (the study's progress)."""
+
+
+def record_sessions(trees: Mapping[str, Tree | None], world: World, design: StudyPlan[Child],
+                    phase_rng: np.random.Generator, seconds: float, hz: float,
+                    tick: Tick) -> tuple[Recorded, ...]:
+    """Run every session of `design` as `bt_study.gobot.run_sessions` does (the same
+    streams, phase for phase) and keep each phase's decisions."""
+    sessions = []
+    for assignment, stream in zip(design.assignments,
+                                  phase_rng.spawn(len(design.assignments))):
+        measures: dict[str, PhaseMeasures] = {}
+        phases: dict[str, Decisions] = {}
+        carry = None
+        for name, rng in zip(assignment.order, stream.spawn(len(assignment.order))):
+            phase = run_phase(trees[name], world, assignment.participant, rng, seconds, hz,
+                              carry=carry)
+            carry = phase.run.end
+            measures[name] = phase.measures
+            phases[name] = decisions(phase.run, f"{assignment.id} {name}")
+            tick(f"{assignment.id} {name}")
+        sessions.append(Recorded(assignment.id, assignment.participant, assignment.order,
+                                 measures, phases))
+    return tuple(sessions)
+
+
+# ---------------------------------------------------------------- the random robot
+
+
+PICK = "RandomPick"
+
+
+def random_robot(actions: Sequence[str]) -> tuple[Tree, Tree]:
+    """A tree that takes one of `actions` (PPDDL forms) at random at every decision: a
+    fallback over (pick i → action i), and the tree of the actions alone (for the world's
+    bindings).  Pick 0 is ticked first at every decision and draws the choice."""
+    leaves = [leaf("Action", model_id(a), a) for a in actions]
+    picks = [Node(PICK, "Condition", str(i)) for i in range(len(actions))]
+    root = control("Fallback", *(control("Sequence", p, a) for p, a in zip(picks, leaves)))
+    models = tuple(sorted({(x.tag, x.kind) for x in leaves + picks}))
+    return (Tree((("RandomRobot", root),), "RandomRobot", models),
+            Tree((("Actions", control("Sequence", *leaves)),), "Actions",
+                 tuple(sorted({(x.tag, x.kind) for x in leaves}))))
+
+
+def run_random(actions: Sequence[str], world: World, child: Child,
+               rng: np.random.Generator, picks: np.random.Generator, seconds: float,
+               hz: float) -> GobotRun:
+    """One phase of the random robot: the world draws from `rng`, the robot from `picks`."""
+    tree, bound = random_robot(actions)
+    mock = GobotWorld(world, child, rng, seconds=seconds, hz=hz)
+    try:
+        registry = mock.registry(bound)
+    except LoadError as error:
+        raise StudyError(f"the random robot cannot run every action of the model: "
+                         f"{error}") from None
+    choice = [0]
+
+    def pick(node: Leaf) -> bool:
+        i = int(node.spec.name)
+        if i == 0:
+            choice[0] = int(picks.integers(len(actions)))
+        return i == choice[0]
+
+    registry.condition(PICK, pick)
+    engine = Engine(tree, registry, hz=hz)
+    steps = tick_all(engine, mock)
+    return GobotRun(tuple(steps), world, child, hz, seconds, mock.kid.steps, mock.carry())
+
+
+# ---------------------------------------------------------------- the world's numbers
+
+
+@dataclass(frozen=True)
+class Sample:
+    """A sample of the world's transitions, how it was drawn, and the fit of it."""
+
+    name: str
+    how: str
+    transitions: tuple[Transition, ...]
+    fit: Fit
+
+
+def successors(transitions: Iterable[Transition]) -> dict[tuple[frozenset[str], str],
+                                                           Counter[frozenset[str]]]:
+    """(state, action) → how often each next state followed."""
+    table: dict[tuple[frozenset[str], str], Counter[frozenset[str]]] = {}
+    for t in transitions:
+        key = (frozenset(t.true_atoms), t.action)
+        table.setdefault(key, Counter())[frozenset(t.next_true_atoms)] += 1
+    return table
+
+
+def short(atoms: Iterable[str]) -> str:
+    """`(infant-activity stationary), (… solitary-play)` → `SP·S` (zone first)."""
+    names = sorted(atoms, key=lambda a: (a not in ZONES, a))
+    return "·".join(SHORT.get(a, a) for a in names)
+
+
+def markov(a: Sample, b: Sample, at_least: int = MIN_COMPARED) -> dict[str, Any]:
+    """How far the successor distribution of each (state, action) is apart in two samples:
+    total variation distance and a χ² test of homogeneity, where both have `at_least`
+    decisions.  A Markov state would give the same distribution under any policy."""
+    from scipy.stats import chi2_contingency
+
+    left, right = successors(a.transitions), successors(b.transitions)
+    rows: list[dict[str, Any]] = []
+    tvs: list[float] = []
+    for key in sorted(set(left) & set(right), key=lambda k: (short(k[0]), k[1])):
+        x, y = left[key], right[key]
+        nx, ny = sum(x.values()), sum(y.values())
+        if nx < at_least or ny < at_least:
+            continue
+        states = sorted(set(x) | set(y), key=short)
+        tv = 0.5 * sum(abs(x[s] / nx - y[s] / ny) for s in states)
+        table = np.array([[x[s] for s in states], [y[s] for s in states]], dtype=float)
+        p = 1.0 if len(states) < 2 else float(chi2_contingency(table)[1])
+        rows.append({"state": short(key[0]), "action": key[1], "n": [nx, ny],
+                     "tv": tv, "p": p})
+        tvs.append(tv)
+    return {"samples": [a.name, b.name], "at_least": at_least, "pairs": rows,
+            "compared": len(rows),
+            "different": sum(float(r["p"]) < 0.05 for r in rows),
+            "mean_tv": float(np.mean(tvs)) if tvs else None,
+            "max_tv": max(tvs) if tvs else None}
+
+
+def structure(sample: Sample, model: Model) -> list[dict[str, Any]]:
+    """Per (state, action) of the sample: its decisions, the share the written model can
+    explain (successors its outcomes reach), and the world's successor distribution."""
+    mdp = model.run.mdp
+    assert mdp is not None
+    index = {frozenset(mdp.true_atoms(s)): s for s in range(mdp.n_states)}
+    actions = {x.text: i for i, x in enumerate(mdp.grounding.actions)}
+    rows = []
+    table = successors(sample.transitions)
+    for (state, action), counts in sorted(table.items(), key=lambda kv: (short(kv[0][0]),
+                                                                         kv[0][1])):
+        n = sum(counts.values())
+        s, a = index.get(state), actions.get(action)
+        allowed: set[frozenset[str]] = set()
+        if s is not None and a is not None:
+            row = mdp.P[a].getrow(s)
+            allowed = {frozenset(mdp.true_atoms(int(j))) for j in row.indices[row.data > 0]}
+        rows.append({"state": short(state), "action": action, "n": n,
+                     "explained": sum(c for x, c in counts.items() if x in allowed) / n,
+                     "next": {short(x): c / n for x, c in sorted(counts.items(),
+                                                                  key=lambda kv: short(kv[0]))}})
+    return rows
+
+
+# ---------------------------------------------------------------- which data informs what
+
+
+def contexts(model: Model) -> dict[int, list[str]]:
+    """Node index → the (state, action) pairs whose outcomes it decides, as `SP·S F`."""
+    mdp, grounding = model.run.mdp, model.run.grounding
+    assert mdp is not None and grounding is not None
+    catalogue = Catalogue(grounding)
+    found: dict[int, list[str]] = {}
+    for a, action in enumerate(grounding.actions):
+        for s in range(mdp.n_states):
+            if not mdp.available[a, s]:
+                continue
+            nodes = {node for o in catalogue.outcomes(a, mdp.states[s]) for node, _ in o.choices}
+            for node in sorted(nodes):
+                found.setdefault(node, []).append(f"{short(mdp.true_atoms(s))} {action.text}")
+    return found
+
+
+def policy_of(tree: Tree, mdp: Any, solution: Any) -> dict[str, str | None]:
+    """The action `tree` ticks in every state of `mdp`, by state (`SP·S`)."""
+    found = diff.behaviour(tree, tree, mdp, solution)
+    return {_state(row): None if row["a"] is None else str(row["a"]) for row in found.states}
+
+
+def _state(row: Mapping[str, object]) -> str:
+    """The state of a `diff.behaviour` row, as `SP·S`."""
+    atoms = row["true_atoms"]
+    assert isinstance(atoms, list)
+    return short(str(a) for a in atoms)
+
+
+def coverage(model: Model, trees: Mapping[str, Tree]) -> dict[str, Any]:
+    """Which (state, action) pairs each tree takes, and so which nodes its data informs."""
+    mdp, solution = model.run.mdp, model.run.solution
+    assert mdp is not None and solution is not None
+    where = contexts(model)
+    pairs = {name: {f"{s} {a}" for s, a in policy_of(t, mdp, solution).items()
+                    if a is not None} for name, t in trees.items()}
+    nodes = {}
+    for index, states in sorted(where.items()):
+        nodes[index] = {name: sorted(set(states) & taken) for name, taken in pairs.items()}
+    return {"pairs": {n: sorted(p) for n, p in pairs.items()}, "nodes": nodes,
+            "contexts": where}
+
+
+# ---------------------------------------------------------------- held out
+
+
+@dataclass(frozen=True)
+class Played:
+    """One held-out phase: the paper's measures and the model's reward in the world."""
+
+    measures: PhaseMeasures
+    decisions: int
+    toward: int
+    away: int
+    actions: Mapping[str, int]
+
+    @property
+    def approach(self) -> float | None:
+        """Share of decisions followed by moving toward, less those followed by away."""
+        return None if not self.decisions else (self.toward - self.away) / self.decisions
+
+    def value(self, measure: str) -> float | None:
+        if measure == "approach":
+            return self.approach
+        return float(self.measures.as_json()[measure])
+
+
+HELD_MEASURES = MEASURES + ("approach",)
+
+
+def held_out_children(world: World, seed: int, count: int) -> tuple[Child, ...]:
+    """The held-out children: the seed's stream 2, first child stream."""
+    return sample_participants(lambda g: sample_child(world, g), count,
+                               _stream(seed, HELD_OUT, 0))
+
+
+def play(tree: Tree | None, world: World, child: Child, rng: np.random.Generator,
+         seconds: float, hz: float, source: str) -> Played:
+    """One fresh phase of `tree` (None: the inactive robot) with `child`, measured."""
+    phase = run_phase(tree, world, child, rng, seconds, hz, path=source)
+    found = decisions(phase.run, source)
+    count, toward, away = found.outcomes
+    actions = Counter(t.action for t in found.transitions)
+    return Played(phase.measures, count, toward, away, dict(sorted(actions.items())))
+
+
+def held_out(conditions: Sequence[tuple[str, Tree | None]], world: World, seed: int,
+             children: Sequence[Child], seconds: float, hz: float,
+             tick: Tick) -> dict[str, tuple[Played, ...]]:
+    """Every condition with every held-out child, fresh phases, child j's stream the same in
+    every condition; a tree already played (the same XML) is not played again."""
+    played: dict[str, tuple[Played, ...]] = {}
+    by_tree: dict[str | None, tuple[Played, ...]] = {}
+    for name, tree in conditions:
+        key = None if tree is None else to_xml(tree)
+        if key not in by_tree:
+            rows = []
+            for j, child in enumerate(children):
+                rows.append(play(tree, world, child, _stream(seed, HELD_OUT, 1, j), seconds,
+                                 hz, f"held-out {j + 1} {name}"))
+                tick(f"held-out {j + 1} {name}")
+            by_tree[key] = tuple(rows)
+        else:
+            for j in range(len(children)):
+                tick(f"held-out {j + 1} {name} (the same tree as before)")
+        played[name] = by_tree[key]
+    return played
+
+
+def compare(played: Mapping[str, Sequence[Played]], a: str, b: str) -> dict[str, Any]:
+    """Condition `a` against `b` on the held-out children, per measure: the paired mean
+    difference (a − b), paired t, Wilcoxon signed-rank and the paper's count."""
+    out: dict[str, Any] = {}
+    for m in HELD_MEASURES:
+        pairs = [(x.value(m), y.value(m)) for x, y in zip(played[a], played[b])]
+        xs = [float(x) for x, y in pairs if x is not None and y is not None]
+        ys = [float(y) for x, y in pairs if x is not None and y is not None]
+        if len(xs) < 3:
+            out[m] = {"n": len(xs), "note": "fewer than 3 children with a value in both"}
+            continue
+        data = {a: xs, b: ys}
+        t = tukey_paired(data, [a, b])[0]
+        relation = COUNTS[m][0] if m in COUNTS else COUNTS["ambulatory"][0]
+        out[m] = {"n": len(xs), "mean_a": float(np.mean(xs)), "mean_b": float(np.mean(ys)),
+                  "paired_t": t.as_json(), "ci95": _interval(t.diff, t.se, t.df),
+                  "signed_rank": signed_rank(xs, ys).as_json(),
+                  "count": count_paired(data, a, b, relation).as_json()}
+    return out
+
+
+def _interval(mean: float, se: float, df: int) -> list[float | None]:
+    from scipy.stats import t
+
+    if not math.isfinite(se) or df < 1:
+        return [None, None]
+    half = float(t.ppf(0.975, df)) * se
+    return [mean - half, mean + half]
+
+
+def summarize(played: Sequence[Played]) -> dict[str, Any]:
+    """Descriptives of every measure, the decisions and the actions taken."""
+    out: dict[str, Any] = {}
+    for m in HELD_MEASURES:
+        values = [v for v in (p.value(m) for p in played) if v is not None]
+        out[m] = describe(m, values).as_json() if values else None
+    total: Counter[str] = Counter()
+    for p in played:
+        total.update(p.actions)
+    decided = sum(total.values())
+    out["decisions"] = sum(p.decisions for p in played)
+    out["actions"] = {a: c / decided for a, c in sorted(total.items())} if decided else {}
+    return out
+
+
+# ---------------------------------------------------------------- one refit
+
+
+@dataclass(frozen=True)
+class Refit:
+    """The model fitted to the first `sessions` sessions, its text and its compile."""
+
+    sessions: int
+    transitions: int
+    fit: Fit
+    model: Model
+
+
+def refit(written: Model, path: str, transitions: Sequence[Transition], prior: float,
+          sessions: int, options: Options = Options()) -> Refit:
+    """Fit the written model's numbers to `transitions`, rewrite them in place, compile."""
+    grounding = written.run.grounding
+    assert grounding is not None
+    found = fitting.fit(grounding, transitions, prior, {path: written.text})
+    text = fitting.rewrite(written.text, path, found)
+    return Refit(sessions, len(transitions), found, compile_text(text, path, options))
+
+
+def branches(found: Fit, world: Mapping[str, Fit], where: Mapping[int, list[str]],
+             informs: Mapping[int, Mapping[str, list[str]]]) -> list[dict[str, Any]]:
+    """Per node and branch: written, fitted, interval, and each world sample's frequency
+    among the transitions it explains (with its interval)."""
+    worlds = {name: {n.node.index: n for n in f.nodes} for name, f in world.items()}
+    rows = []
+    for n in found.nodes:
+        categories = []
+        for i, c in enumerate(n.categories):
+            if c.number is None:
+                continue
+            effect = n.node.source.branches[c.number.branch or 0].effect
+            row: dict[str, Any] = {
+                "line": c.number.line, "col": c.number.col,
+                "outcome": "" if isinstance(effect, FluentValue)
+                else _outcome(print_effect(effect)),
+                "written": c.number.written, "written_value": float(c.number.value),
+                "count": c.count, "estimate": c.estimate,
+                "interval": [_finite(c.low), _finite(c.high)], "fitted": c.text}
+            for name, nodes in worlds.items():
+                w = nodes[n.node.index]
+                wc = w.categories[i]
+                row[name] = None if not w.has_data else {
+                    "frequency": wc.count / w.observations, "n": w.observations,
+                    "interval": [_finite(wc.low), _finite(wc.high)]}
+            categories.append(row)
+        rows.append({"node": f"{n.node.span.line}:{n.node.span.column}",
+                     "action": n.node.action, "observations": n.observations,
+                     "applies": list(where.get(n.node.index, [])),
+                     "data_from": {t: s for t, s in informs.get(n.node.index, {}).items() if s},
+                     "branches": categories})
+    return rows
+
+
+def _finite(x: float) -> float | None:
+    return x if math.isfinite(x) else None
+
+
+def _outcome(effect: str) -> str:
+    """A branch's effect in the paper's abbreviations, rewards left out: `MT →SI`."""
+    atoms = [f"({a})" for a in re.findall(r"\(([\w-]+ [\w-]+)\)", effect)]
+    parts = [SHORT[a] for a in atoms if a in MOTIONS] + \
+        [f"→{SHORT[a]}" for a in atoms if a in ZONES]
+    return " ".join(parts) or effect
+
+
+# ---------------------------------------------------------------- streams
+
+
+def _stream(seed: int, *path: int) -> np.random.Generator:
+    """The Generator at `path` of the seed's spawn tree, drawn fresh each call."""
+    rng = np.random.default_rng(seed)
+    for i in path:
+        rng = rng.spawn(i + 1)[i]
+    return rng
+
+
+# ---------------------------------------------------------------- the whole loop
+
+
+@dataclass(frozen=True, slots=True)
+class Settings:
+    sessions: tuple[int, ...] = SESSIONS
+    seed: int = 0
+    seconds: float = 300.0
+    hz: float = 10.0
+    children: int = CHILDREN
+    world_sessions: int = WORLD_SESSIONS
+    explore_phases: int = EXPLORE_PHASES
+    prior: float = 1.0
+
+    def check(self) -> None:
+        if not self.sessions or any(n < 1 for n in self.sessions):
+            raise StudyError("the loop needs session counts of at least 1")
+        if list(self.sessions) != sorted(set(self.sessions)):
+            raise StudyError(f"session counts must increase, each once: "
+                             f"{', '.join(map(str, self.sessions))}")
+        if not self.seconds > 0 or not self.hz > 0:
+            raise StudyError(f"phases need a positive length and rate, not {self.seconds} s "
+                             f"at {self.hz} Hz")
+        if self.children < 3:
+            raise StudyError(f"the paired comparison needs at least 3 held-out children, "
+                             f"not {self.children}")
+        if self.world_sessions < 1 or self.explore_phases < 1:
+            raise StudyError("the world's numbers need at least one session and one phase")
+        if not self.prior > 0 or not math.isfinite(self.prior):
+            raise StudyError(f"the Dirichlet prior must be a positive number, not {self.prior}")
+
+
+@dataclass(frozen=True)
+class LoopRun:
+    """Everything the loop found (results.json is `results`), and the fitted texts."""
+
+    results: dict[str, Any]
+    fitted: Mapping[str, str] = field(default_factory=dict)
+    """The fitted texts: by N ("1", "3", …), and "limit" and "random" for the world's."""
+    trees: Mapping[str, str] = field(default_factory=dict)
+    """The trees as XML, by condition name (S-BT, refit-N, refit-limit, refit-random)."""
+
+
+def run_loop(written: Model, manual: Tree, world: World, settings: Settings, path: str,
+             progress: Progress = no_progress, sources: Mapping[str, str] | None = None
+             ) -> LoopRun:
+    """The study (see the module docstring): `written` is the model as written (its tree
+    is the S-BT), `manual` the M-BT, `path` where the model was read (for spans),
+    `sources` where the trees came from (for results.json)."""
+    settings.check()
+    sbt = written.tree
+    trees: dict[str, Tree | None] = {CONTROL: None, MANUAL: manual, SYNTHESIZED: sbt}
+    total = (3 * settings.sessions[-1] + 3 * settings.world_sessions
+             + settings.explore_phases + settings.children * (5 + len(settings.sessions)))
+    done = [0]
+
+    def tick(label: str) -> None:
+        done[0] += 1
+        progress(done[0], total, label)
+
+    progress(0, total, "sessions")
+    # 1. the sessions, as `btsynth study gobot --no-lidar` runs them
+    design, phase_rng = plan(world, settings.sessions[-1], settings.seed)
+    sessions = record_sessions(trees, world, design, phase_rng, settings.seconds, settings.hz,
+                               tick)
+    # the world's numbers (sampled before the fits: nothing after them draws again)
+    samples = world_samples(written, trees, world, settings, tick)
+    # 2. the refits, and the trees of the world's numbers
+    models = [refit(written, path, [t for s in sessions[:n] for t in s.transitions],
+                    settings.prior, n) for n in settings.sessions]
+    limit = {key: compile_text(fitting.rewrite(written.text, path, samples[name].fit), path)
+             for key, name in SAMPLES.items()}
+    where = contexts(written)
+    cover = coverage(written, {MANUAL: manual, SYNTHESIZED: sbt})
+    fits = [_refit_json(r, written, limit[RANDOM], samples, where, cover) for r in models]
+    # 4. held out
+    conditions: list[tuple[str, Tree | None]] = [(CONTROL, None), (MANUAL, manual),
+                                                 (SYNTHESIZED, sbt)]
+    conditions += [(refit_name(r.sessions), r.model.tree) for r in models]
+    conditions += [(STUDY_LIMIT, limit[LIMIT].tree), (EXPLORED, limit[RANDOM].tree)]
+    children = held_out_children(world, settings.seed, settings.children)
+    played = held_out(conditions, world, settings.seed, children, settings.seconds,
+                      settings.hz, tick)
+    sources = dict(sources or {})
+    results = {
+        "study": {
+            "name": "gobot-loop", "seed": settings.seed, "sessions": list(settings.sessions),
+            "phase_seconds": settings.seconds, "hz": settings.hz, "prior": settings.prior,
+            "held_out_children": settings.children,
+            "world_sessions": settings.world_sessions,
+            "explore_phases": settings.explore_phases, "domain": path,
+            "trees": {MANUAL: {"source": sources.get(MANUAL, ""),
+                               "nodes": manual.counts()["total"]},
+                      SYNTHESIZED: {"source": f"compiled from {path}", "nodes": written.nodes}},
+            "streams": "numpy Generator(seed) spawned: 0 and 1 the sessions (as `btsynth "
+                       "study gobot --no-lidar`), 2 the held-out children, 3 the world's "
+                       "sessions, 4 the random robot",
+            "world": world.as_json(),
+        },
+        "sessions": [s.as_json() for s in sessions],
+        "coverage": {"pairs": cover["pairs"],
+                     "nodes": [{"node": _node_at(written, i), "applies": where.get(i, []),
+                                "data_from": {t: s for t, s in d.items() if s}}
+                               for i, d in cover["nodes"].items()]},
+        "world": {name: _sample_json(s, written) for name, s in samples.items()},
+        "markov": markov(samples["study_trees"], samples["random_robot"]),
+        "fits": fits,
+        "limits": {key: _tree_json(m, written, limit[RANDOM]) for key, m in limit.items()},
+        "held_out": _held_json(played, [c for c, _ in conditions], children),
+    }
+    fitted = {str(r.sessions): r.model.text for r in models} | \
+        {key: m.text for key, m in limit.items()}
+    xml = {SYNTHESIZED: written.xml} | {refit_name(r.sessions): r.model.xml for r in models} \
+        | {STUDY_LIMIT: limit[LIMIT].xml, EXPLORED: limit[RANDOM].xml}
+    return LoopRun(results, fitted, xml)
+
+
+def world_samples(written: Model, trees: Mapping[str, Tree | None], world: World,
+                  settings: Settings, tick: Tick) -> dict[str, Sample]:
+    """The world's two large samples (the seed's streams 3 and 4), each fitted."""
+    grounding = written.run.grounding
+    assert grounding is not None
+    seconds, hz = settings.seconds, settings.hz
+    plan_rng, phase_rng = _stream(settings.seed, WORLD).spawn(2)
+    design = plan_study(PAPER_CONDITIONS, settings.world_sessions, plan_rng,
+                        lambda g: sample_child(world, g), prefix="W")
+    study = tuple(t for s in record_sessions(trees, world, design, phase_rng, seconds, hz,
+                                             tick) for t in s.transitions)
+    people_rng, explore_rng = _stream(settings.seed, EXPLORE).spawn(2)
+    people = sample_participants(lambda g: sample_child(world, g), settings.explore_phases,
+                                 people_rng)
+    actions = [a.text for a in grounding.actions]
+    explored: list[Transition] = []
+    for j, (child, stream) in enumerate(zip(people,
+                                            explore_rng.spawn(settings.explore_phases))):
+        world_rng, picks = stream.spawn(2)
+        phase = run_random(actions, world, child, world_rng, picks, seconds, hz)
+        explored += decisions(phase, f"random robot {j + 1}").transitions
+        tick(f"random robot {j + 1}")
+    return {
+        "study_trees": Sample("study_trees", f"{settings.world_sessions} further sessions as "
+                              "the paper ran them (control, M-BT, S-BT)", study,
+                              fitting.fit(grounding, study, settings.prior)),
+        "random_robot": Sample("random_robot", f"{settings.explore_phases} fresh phases of a "
+                               "robot that takes a uniformly random action at every decision",
+                               tuple(explored), fitting.fit(grounding, explored,
+                                                            settings.prior))}
+
+
+def _held_json(played: Mapping[str, Sequence[Played]], names: Sequence[str],
+               children: Sequence[Child]) -> dict[str, Any]:
+    return {
+        "children": [{"id": f"H{j + 1:02d}", "child": c.as_json()}
+                     for j, c in enumerate(children)],
+        "conditions": list(names),
+        "design": "every held-out child meets every condition in a fresh phase (robot at "
+                  "[robot] start, the child at a free spot), with the same random stream "
+                  "in every condition (common random numbers)",
+        "values": {c: {m: [p.value(m) for p in played[c]] for m in HELD_MEASURES}
+                   for c in names},
+        "summary": {c: summarize(played[c]) for c in names},
+        "vs_sbt": {c: compare(played, c, SYNTHESIZED) for c in names
+                   if c not in (CONTROL, SYNTHESIZED)},
+    }
+
+
+def _node_at(model: Model, index: int) -> str:
+    grounding = model.run.grounding
+    assert grounding is not None
+    node = Catalogue(grounding).nodes[index]
+    return f"{node.span.line}:{node.span.column}"
+
+
+def _sample_json(s: Sample, written: Model) -> dict[str, Any]:
+    return {"how": s.how, "transitions": s.fit.transitions, "explained": s.fit.explained,
+            "mismatches": dict(s.fit.mismatch_counts),
+            "no_data": [f"{n.node.span.line}:{n.node.span.column}" for n in s.fit.nodes
+                        if not n.has_data],
+            "structure": structure(s, written)}
+
+
+def _tree_json(model: Model, written: Model, under: Model) -> dict[str, Any]:
+    """The refit tree against the S-BT: size, edit distance, the action in each state, and
+    both trees' values under `model` (the refit model) and `under` (the explored one)."""
+    mdp, solution = model.run.mdp, model.run.solution
+    assert mdp is not None and solution is not None
+    distance, _ = diff.edit_distance(written.tree.root, model.tree.root)
+    own = diff.behaviour(written.tree, model.tree, mdp, solution)
+    emdp, esolution = under.run.mdp, under.run.solution
+    assert emdp is not None and esolution is not None
+    other = diff.behaviour(written.tree, model.tree, emdp, esolution)
+    states = [{"state": _state(r), "sbt": r["a"], "refit": r["b"],
+               "changed": r["a"] != r["b"], "sbt_optimal": r["a_optimal"],
+               "sbt_loss": r["a_loss"]} for r in own.states]
+    return {"nodes": model.nodes, "counts": model.tree.counts(), "edit_distance": distance,
+            "states": states, "changed": sum(s["changed"] for s in states),
+            "values": {"fitted_model": _values(own), "explored_model": _values(other)}}
+
+
+def _values(b: diff.Behaviour) -> dict[str, Any]:
+    return {"sbt": b.value_a, "refit": b.value_b, "optimal": b.value_optimal,
+            "sbt_initial": b.initial_a, "refit_initial": b.initial_b}
+
+
+def _refit_json(r: Refit, written: Model, explored: Model, samples: Mapping[str, Sample],
+                where: Mapping[int, list[str]], cover: Mapping[str, Any]) -> dict[str, Any]:
+    f = r.fit
+    rows = branches(f, {n: s.fit for n, s in samples.items()}, where, cover["nodes"])
+    return {"sessions": r.sessions, "transitions": f.transitions, "explained": f.explained,
+            "mismatches": dict(f.mismatch_counts),
+            "nodes_with_data": sum(n.has_data for n in f.nodes),
+            "no_data": [n["node"] for n in rows if not n["observations"]],
+            "errors": errors(rows), "branches": rows,
+            "tree": _tree_json(r.model, written, explored)}
+
+
+def errors(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """Mean |fitted − world| and |written − world| over branches of nodes with data in both
+    (per world sample), and how often the fitted 95 % interval holds the world's number."""
+    out: dict[str, Any] = {}
+    for name in ("study_trees", "random_robot"):
+        fitted, written, covered = [], [], []
+        for node in rows:
+            if not node["observations"]:
+                continue
+            for b in node["branches"]:
+                w = b.get(name)
+                if w is None:
+                    continue
+                fitted.append(abs(b["estimate"] - w["frequency"]))
+                written.append(abs(b["written_value"] - w["frequency"]))
+                low, high = b["interval"]
+                covered.append(low is not None and high is not None
+                               and low <= w["frequency"] <= high)
+        out[name] = {"branches": len(fitted),
+                     "mae_fitted": float(np.mean(fitted)) if fitted else None,
+                     "mae_written": float(np.mean(written)) if written else None,
+                     "coverage": float(np.mean(covered)) if covered else None}
+    return out

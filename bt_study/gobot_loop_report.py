@@ -1,0 +1,681 @@
+"""The GoBot loop's figure and report.md, from results.json's data (`bt_study.gobot_loop`).
+
+The figure has six panels: the held-out child–robot distance per tree (refit after N
+sessions, the trees of the world's numbers, beside the S-BT, the M-BT and the inactive
+robot); the trees' sizes; the fitted numbers against the world's; how far the fitted and the
+written numbers are from the world's as N grows; the model's own reward measured in the
+world; and how far apart the world's successor distributions of one (state, action) are
+under two policies (a Markov state would make them equal).  The report states what
+happens, why, and what it depends on, with the numbers.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from bt_study.figures import STYLE, Rendered, render
+from bt_study.gobot import CONTROL, MANUAL, SYNTHESIZED, results_json
+from bt_study.gobot_loop import (ACTION_SHORT, EXPLORED, STUDY_LIMIT, LoopRun, refit_name)
+from bt_study.report import format_number, format_p
+
+_INK, _GREY = "#222222", "#9e9e9e"
+_COLOURS = {CONTROL: "#9e9e9e", MANUAL: "#1e88e5", SYNTHESIZED: "#e53935",
+            "refit": "#43a047", STUDY_LIMIT: "#2e7d32", EXPLORED: "#8e24aa"}
+_WORLDS = {"study_trees": "world under the study's trees",
+           "random_robot": "world under a random robot"}
+_MEASURES = {"mean_distance": ("child–robot distance", "m", 2),
+             "ambulatory": ("ambulatory movement", "m", 1),
+             "steps": ("steps", "steps", 0),
+             "time_near": ("time near (≤ 1.83 m)", "s", 1),
+             "approach": ("approach per decision (the model's reward)", "", 3)}
+
+
+def files(run: LoopRun) -> dict[str, bytes]:
+    """Every output file by name: results.json, the figure, report.md, the fitted models
+    and the trees."""
+    drawn = figure(run.results)
+    out = {"results.json": results_json(run.results).encode("utf-8"),
+           "gobot_loop.svg": drawn.svg, "gobot_loop.png": drawn.png,
+           "report.md": report(run.results).encode("utf-8")}
+    for key, text in run.fitted.items():
+        out[f"gobot_fitted_{key}.ppddl"] = text.encode("utf-8")
+    for name, xml in run.trees.items():
+        if name != SYNTHESIZED:
+            out[f"gobot_{name.replace('-', '_')}.xml"] = xml.encode("utf-8")
+    return out
+
+
+def _refits(results: Mapping[str, Any]) -> list[str]:
+    return [refit_name(n) for n in results["study"]["sessions"]]
+
+
+def _labels(results: Mapping[str, Any]) -> list[str]:
+    return [str(n) for n in results["study"]["sessions"]] + ["limit", "random"]
+
+
+def _trees(results: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """The refit trees' data in plotting order (N…, the limit, the random robot's)."""
+    return [f["tree"] for f in results["fits"]] + [results["limits"]["limit"],
+                                                   results["limits"]["random"]]
+
+
+# ---------------------------------------------------------------- the figure
+
+
+def figure(results: Mapping[str, Any]) -> Rendered:
+    """The six panels as SVG and PNG bytes."""
+    from matplotlib import rc_context
+    from matplotlib.figure import Figure
+
+    with rc_context(STYLE):
+        fig = Figure(figsize=(14.0, 8.2), dpi=150, layout="constrained")
+        axes = fig.subplots(2, 3)
+        _distance(axes[0][0], results)
+        _sizes(axes[0][1], results)
+        _scatter(axes[0][2], results)
+        _errors(axes[1][0], results)
+        _approach(axes[1][1], results)
+        _markov(axes[1][2], results)
+    return render(fig)
+
+
+def _held(ax: Any, results: Mapping[str, Any], measure: str, title: str, unit: str) -> None:
+    """Mean ± 95 % interval over the held-out children for each refit tree, with the
+    reference trees as lines."""
+    held = results["held_out"]
+    labels = _labels(results)
+    names = _refits(results) + [STUDY_LIMIT, EXPLORED]
+    x = list(range(len(names)))
+    means, halves = [], []
+    for name in names:
+        d = held["summary"][name][measure]
+        means.append(d["mean"] if d else math.nan)
+        halves.append(1.96 * d["sd"] / math.sqrt(d["n"]) if d and d["sd"] else 0.0)
+    colours = [_COLOURS["refit"]] * (len(names) - 2) + [_COLOURS[STUDY_LIMIT],
+                                                        _COLOURS[EXPLORED]]
+    for i, (m, h, c) in enumerate(zip(means, halves, colours)):
+        ax.errorbar([i], [m], yerr=[h], fmt="o", color=c, capsize=3, markersize=5,
+                    gid=f"{measure}-refit-{labels[i]}")
+    for name, style in ((SYNTHESIZED, "-"), (MANUAL, "--"), (CONTROL, ":")):
+        d = held["summary"][name][measure]
+        if d is not None:
+            ax.axhline(d["mean"], color=_COLOURS[name], linestyle=style, linewidth=1.1,
+                       label=name if name != CONTROL else "inactive robot",
+                       gid=f"{measure}-{name}")
+    ax.set_xticks(x, labels)
+    ax.set_xlabel("refit on N sessions · the world's numbers")
+    ax.set_ylabel(unit)
+    ax.set_title(title)
+    ax.legend(fontsize=7, frameon=False, loc="best")
+
+
+def _distance(ax: Any, results: Mapping[str, Any]) -> None:
+    n = results["study"]["held_out_children"]
+    _held(ax, results, "mean_distance", f"Child–robot distance, {n} held-out children",
+          "mean distance (m)")
+
+
+def _approach(ax: Any, results: Mapping[str, Any]) -> None:
+    _held(ax, results, "approach", "The model's reward, measured in the world",
+          "(toward − away) per decision")
+
+
+def _sizes(ax: Any, results: Mapping[str, Any]) -> None:
+    trees = _trees(results)
+    labels = _labels(results)
+    x = list(range(len(trees)))
+    ax.bar(x, [t["nodes"] for t in trees], color=[_COLOURS["refit"]] * (len(x) - 2)
+           + [_COLOURS[STUDY_LIMIT], _COLOURS[EXPLORED]], width=0.6, gid="tree-nodes")
+    for i, t in enumerate(trees):
+        ax.text(i, t["nodes"] + 0.4, f"{t['changed']}/{len(t['states'])}", ha="center",
+                va="bottom", fontsize=7)
+    nodes = results["study"]["trees"]
+    ax.axhline(nodes[SYNTHESIZED]["nodes"], color=_COLOURS[SYNTHESIZED], linewidth=1.1,
+               label=f"S-BT ({nodes[SYNTHESIZED]['nodes']})", gid="nodes-sbt")
+    ax.axhline(nodes[MANUAL]["nodes"], color=_COLOURS[MANUAL], linestyle="--", linewidth=1.1,
+               label=f"M-BT ({nodes[MANUAL]['nodes']})", gid="nodes-mbt")
+    ax.set_xticks(x, labels)
+    ax.set_xlabel("refit on N sessions · the world's numbers")
+    ax.set_ylabel("nodes")
+    ax.set_title("Tree size (above: states whose action changed)")
+    ax.legend(fontsize=7, frameon=False, loc="upper left")
+
+
+def _scatter(ax: Any, results: Mapping[str, Any]) -> None:
+    from matplotlib import colormaps
+
+    fits = results["fits"]
+    cmap = colormaps["Greens"]
+    ax.plot([0, 1], [0, 1], color=_GREY, linewidth=0.8, gid="diagonal")
+    written_x, written_y = [], []
+    for k, fitted in enumerate(fits):
+        xs, ys, lows, highs = [], [], [], []
+        for node in fitted["branches"]:
+            if not node["observations"]:
+                continue
+            for b in node["branches"]:
+                w = b["study_trees"]
+                if w is None:
+                    continue
+                xs.append(w["frequency"])
+                ys.append(b["estimate"])
+                lows.append(b["estimate"] - (b["interval"][0] or b["estimate"]))
+                highs.append((b["interval"][1] or b["estimate"]) - b["estimate"])
+                if k == 0:
+                    written_x.append(w["frequency"])
+                    written_y.append(b["written_value"])
+        colour = cmap(0.35 + 0.65 * (k + 1) / len(fits))
+        last = k == len(fits) - 1
+        ax.errorbar(xs, ys, yerr=[lows, highs] if last else None, fmt="o", markersize=3.5,
+                    color=colour, elinewidth=0.7, capsize=0,
+                    label=f"fitted, {fitted['sessions']} sessions"
+                    + (" (95 % intervals)" if last else ""),
+                    gid=f"fitted-{fitted['sessions']}")
+    ax.plot(written_x, written_y, linestyle="none", marker="x", color=_INK, markersize=5,
+            label="as written", gid="written")
+    ax.set_xlim(-0.02, 1.02)
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_xlabel("the world's frequency (study's trees, large sample)")
+    ax.set_ylabel("probability in the model")
+    ax.set_title("Branches with data: fitted and written vs the world")
+    ax.legend(fontsize=7, frameon=False, loc="upper left")
+
+
+def _errors(ax: Any, results: Mapping[str, Any]) -> None:
+    fits = results["fits"]
+    n = [f["sessions"] for f in fits]
+    for name, style in (("study_trees", "-"), ("random_robot", "--")):
+        mae = [f["errors"][name]["mae_fitted"] for f in fits]
+        ax.plot(n, mae, marker="o", markersize=4, linestyle=style, color=_COLOURS["refit"],
+                label=f"fitted vs the {_WORLDS[name]}", gid=f"mae-{name}")
+        written = fits[0]["errors"][name]["mae_written"]
+        if written is not None:
+            ax.axhline(written, color=_INK, linestyle=style, linewidth=0.9,
+                       label=f"written vs the {_WORLDS[name]}", gid=f"mae-written-{name}")
+    first = fits[0]["errors"]["study_trees"]["mae_fitted"]
+    if first is not None:
+        ax.plot(n, [first * math.sqrt(n[0] / k) for k in n], color=_GREY, linewidth=0.8,
+                linestyle=":", label="1/√N from the first point", gid="mae-guide")
+    ax.set_xscale("log")
+    ax.set_xticks(n, [str(k) for k in n])
+    ax.minorticks_off()
+    ax.set_xlabel("sessions fitted to")
+    ax.set_ylabel("mean |model − world| over branches with data")
+    ax.set_title("How far the numbers are from the world's")
+    ax.legend(fontsize=7, frameon=False, loc="best")
+
+
+def _markov(ax: Any, results: Mapping[str, Any]) -> None:
+    pairs = sorted(results["markov"]["pairs"], key=lambda r: -r["tv"])
+    labels = [f"{r['state']} {ACTION_SHORT.get(r['action'], r['action'])}" for r in pairs]
+    y = list(range(len(pairs)))
+    ax.barh(y, [r["tv"] for r in pairs], color=[_ACCENT if r["p"] < 0.05 else _GREY
+                                                for r in pairs], gid="markov-tv")
+    ax.set_yticks(y, labels, fontsize=7)
+    ax.invert_yaxis()
+    if not pairs:
+        ax.text(0.5, 0.5, "no (state, action) with enough decisions in both samples",
+                ha="center", va="center", transform=ax.transAxes, fontsize=8)
+    ax.set_xlabel("total variation between the two samples' successor distributions")
+    m = results["markov"]
+    ax.set_title(f"Same state and action, two policies: {m['different']} of {m['compared']} "
+                 "differ (red: χ² p < .05)", fontsize=8.5)
+
+
+_ACCENT = "#c0392b"
+
+
+# ---------------------------------------------------------------- the report
+
+
+def report(results: Mapping[str, Any]) -> str:
+    """report.md: what was run, what happens, why, and the tables."""
+    s = results["study"]
+    parts = [f"# Closing GoBot's loop: fit, recompile, held out (seed {s['seed']})\n",
+             _what_was_run(results), "## What happens\n", _findings(results),
+             "## Why\n", _why(results), "## What it depends on\n", _depends(results),
+             "## The numbers\n", _numbers_table(results), _branch_table(results),
+             "## The trees\n", _trees_table(results),
+             "## Held out\n", _held_table(results),
+             "## The world is not Markov in the model's state\n", _markov_table(results)]
+    return "\n".join(p.rstrip("\n") + "\n" for p in parts)
+
+
+def _what_was_run(r: Mapping[str, Any]) -> str:
+    s = r["study"]
+    fits = r["fits"]
+    most = fits[-1]
+    minutes = s["phase_seconds"] / 60
+    w = r["world"]
+    sessions = ", ".join(str(n) for n in s["sessions"])
+    return (
+        f"Sessions as the GoBot paper ran them (§4): each simulated child plays control, "
+        f"M-BT and S-BT phases of {format_number(minutes, 1)} min back to back at "
+        f"{format_number(s['hz'], 0)} Hz, in Latin-square orders — the sessions of `btsynth "
+        f"study gobot --no-lidar --seed {s['seed']}`.  The logs of the M-BT and S-BT phases "
+        f"became transitions as `btsynth fit` reads them (one per decision: from the atoms "
+        f"when an action started to those after it ended); the control phase ticks no "
+        f"action and gives none.  For N = {sessions} (the first N sessions of one stream: "
+        f"more data only adds), the probabilities of `{s['domain']}` were fitted "
+        f"(Dirichlet({format_number(s['prior'], 2)}) prior; `gobot_fitted_N.ppddl`, only "
+        f"the numbers changed), recompiled (`gobot_refit_N.xml`), and run on "
+        f"{s['held_out_children']} held-out children beside the S-BT ({_nodes(r, SYNTHESIZED)}"
+        f" nodes), the M-BT ({_nodes(r, MANUAL)} nodes) and the inactive robot.  "
+        f"{most['sessions']} sessions gave {most['transitions']:,} transitions, "
+        f"{most['explained']:,} of which the model can explain.\n\n"
+        f"The world's numbers — what `fit` estimates, measured on a large sample: "
+        f"{w['study_trees']['how']} ({w['study_trees']['transitions']:,} transitions: the "
+        f"limit the refit numbers approach, `gobot_fitted_limit.ppddl`), and "
+        f"{w['random_robot']['how']} ({w['random_robot']['transitions']:,} transitions: every "
+        f"branch measured, `gobot_fitted_random.ppddl`).  Their trees are held out too "
+        f"(`refit-limit`, `refit-random`).  Held-out children meet every tree in a fresh "
+        f"phase with the same random stream (common random numbers), so the paired "
+        f"differences come from the trees.  Figure: `gobot_loop.svg`.\n")
+
+
+def _nodes(r: Mapping[str, Any], name: str) -> int:
+    return int(r["study"]["trees"][name]["nodes"])
+
+
+def _vs(r: Mapping[str, Any], name: str, measure: str) -> Mapping[str, Any]:
+    found: Mapping[str, Any] = r["held_out"]["vs_sbt"][name][measure]
+    return found
+
+
+def _mean(r: Mapping[str, Any], name: str, measure: str) -> float | None:
+    d = r["held_out"]["summary"][name][measure]
+    return None if d is None else float(d["mean"])
+
+
+def _diff_text(v: Mapping[str, Any], unit: str, decimals: int) -> str:
+    t = v["paired_t"]
+    low, high = v["ci95"]
+    return (f"{'+' if t['diff'] >= 0 else '−'}{format_number(abs(t['diff']), decimals)}"
+            f"{(' ' + unit) if unit else ''} [{format_number(low, decimals)}, "
+            f"{format_number(high, decimals)}], {format_p(t['p'])}")
+
+
+def _verdict(r: Mapping[str, Any], names: Sequence[str]) -> tuple[list[str], list[str]]:
+    """Which trees keep children significantly closer / farther than the S-BT."""
+    closer: list[str] = []
+    farther: list[str] = []
+    for name in names:
+        v = _vs(r, name, "mean_distance")
+        if "paired_t" not in v:
+            continue
+        if v["paired_t"]["p"] < 0.05:
+            (closer if v["paired_t"]["diff"] < 0 else farther).append(name)
+    return closer, farther
+
+
+def _findings(r: Mapping[str, Any]) -> str:
+    fits = r["fits"]
+    first, last = fits[0], fits[-1]
+    refits = _refits(r)
+    total = len(last["branches"])
+    with_data = last["nodes_with_data"]
+    e0, e1 = first["errors"]["study_trees"], last["errors"]["study_trees"]
+    closer, farther = _verdict(r, refits)
+    sbt = _mean(r, SYNTHESIZED, "mean_distance")
+    lines = []
+    lines.append(
+        f"- **The numbers move far, and toward the world's, only where the study's trees "
+        f"give data.**  Of the {total} `probabilistic`s of the model, {with_data} get data at "
+        f"any N — the ones that decide the (state, action) pairs the M-BT and the S-BT take; "
+        f"the other {total - with_data} keep their written numbers however many sessions "
+        f"are fitted.  Over the branches with data the written numbers are "
+        f"{format_number(e0['mae_written'], 3)} from the world's on average; the fitted ones "
+        f"{format_number(e0['mae_fitted'], 3)} after {first['sessions']} session(s) and "
+        f"{format_number(e1['mae_fitted'], 3)} after {last['sessions']}.  "
+        + _biggest_move(last))
+    changed = [f"{t['changed']}" for t in (f["tree"] for f in fits)]
+    sizes = ", ".join(f"{f['tree']['nodes']}" for f in fits)
+    lines.append(
+        f"- **The tree changes at once and keeps changing.**  The refit trees have {sizes} "
+        f"nodes (N = {', '.join(str(f['sessions']) for f in fits)}; the S-BT "
+        f"{_nodes(r, SYNTHESIZED)}) and take another action than the S-BT in "
+        f"{', '.join(changed)} of {len(last['tree']['states'])} states.  "
+        + _untested(r))
+    parts = []
+    for name in refits:
+        v = _vs(r, name, "mean_distance")
+        if "paired_t" in v:
+            parts.append(f"{name} {format_number(v['mean_a'], 2)} m "
+                         f"({_diff_text(v, 'm', 2)})")
+    verdict = ("no refit tree keeps children closer than the S-BT" if not closer else
+               f"{', '.join(closer)} keep children closer than the S-BT")
+    if farther:
+        verdict += f"; {', '.join(farther)} keep them farther"
+    lines.append(
+        f"- **Held out, {verdict}** (paired t, p < .05).  Mean child–robot "
+        f"distance: S-BT {format_number(sbt, 2)} m, M-BT "
+        f"{format_number(_mean(r, MANUAL, 'mean_distance'), 2)} m, inactive robot "
+        f"{format_number(_mean(r, CONTROL, 'mean_distance'), 2)} m; " + "; ".join(parts)
+        + f".  The trees of the world's own numbers: refit-limit "
+        f"{_diff_text(_vs(r, STUDY_LIMIT, 'mean_distance'), 'm', 2)}, refit-random "
+        f"{_diff_text(_vs(r, EXPLORED, 'mean_distance'), 'm', 2)} against the S-BT.")
+    approach = [(name, _vs(r, name, "approach")) for name in refits + [STUDY_LIMIT, EXPLORED]]
+    gained = [n for n, v in approach if "paired_t" in v and v["paired_t"]["p"] < 0.05
+              and v["paired_t"]["diff"] > 0]
+    lost = [n for n, v in approach if "paired_t" in v and v["paired_t"]["p"] < 0.05
+            and v["paired_t"]["diff"] < 0]
+    believed = [(f["sessions"], f["tree"]["values"]["fitted_model"]) for f in fits]
+    lines.append(
+        f"- **What the model promises is not what the world pays.**  Under its own fitted "
+        f"model each refit tree is worth far more than the S-BT ("
+        + ", ".join(f"N = {n}: {format_number(v['refit'], 2)} against "
+                    f"{format_number(v['sbt'], 2)}" for n, v in believed)
+        + ", mean discounted value over the states); measured in the world, the model's "
+        f"reward — the share of decisions after which the child moves toward the robot, "
+        f"less the share after which it moves away — is S-BT "
+        f"{format_number(_mean(r, SYNTHESIZED, 'approach'), 3)}, M-BT "
+        f"{format_number(_mean(r, MANUAL, 'approach'), 3)}, "
+        + ", ".join(f"{n} {format_number(_mean(r, n, 'approach'), 3)}"
+                    for n in refits + [STUDY_LIMIT, EXPLORED])
+        + ".  " + (f"Significantly higher than the S-BT's for {', '.join(gained)}"
+                   if gained else "No refit tree earns significantly more of it than the "
+                   "S-BT")
+        + (f"; significantly lower for {', '.join(lost)}." if lost else "."))
+    better = bool(closer) and not farther
+    lines.append(
+        "- **So, by the paper's measures, refitting to the world's own dynamics "
+        + ("makes the tree better here"
+           if better else "does not make the tree better here") + ".**  "
+        + _time_near(r, refits))
+    return "\n".join(lines) + "\n"
+
+
+def _biggest_move(fitted: Mapping[str, Any]) -> str:
+    """The node with the most data, as written, fitted and in the world."""
+    nodes = [n for n in fitted["branches"] if n["observations"]]
+    if not nodes:
+        return ""
+    node = max(nodes, key=lambda n: n["observations"])
+    parts = []
+    for b in node["branches"]:
+        w = b["study_trees"]
+        world = "–" if w is None else format_number(w["frequency"], 2)
+        parts.append(f"{b['outcome'] or 'no change'} {b['written']} → "
+                     f"{format_number(b['estimate'], 2)} (world {world})")
+    where = "; ".join(f"{t} in {', '.join(_short_pairs(p))}"
+                      for t, p in sorted(node["data_from"].items()))
+    still = [b["study_trees"]["frequency"] for b in node["branches"]
+             if b["outcome"].startswith("S") and b["study_trees"] is not None]
+    return (f"The node with the most data ({node['action']} at {node['node']}, taken by the "
+            f"{where}): " + "; ".join(parts) + "."
+            + ("  In this world a child is mostly standing when an action ends (it walks in "
+               "short bouts, `gobot_world.toml` [population]), whatever the robot did."
+               if still and max(still) > 0.5 else ""))
+
+
+def _untested(r: Mapping[str, Any]) -> str:
+    """The refit trees' actions in states where no study tree took them."""
+    taken = {p for pairs in r["coverage"]["pairs"].values() for p in pairs}
+    untested: dict[str, list[str]] = {}
+    for f in r["fits"]:
+        for st in f["tree"]["states"]:
+            action = st["refit"]
+            if action is not None and f"{st['state']} {action}" not in taken:
+                untested.setdefault(f"{st['state']} {action}", []).append(str(f["sessions"]))
+    if not untested:
+        return "Every action they take is one a study tree took in that state."
+    shown = "; ".join(f"{pair} (N = {', '.join(ns)})" for pair, ns in sorted(untested.items()))
+    return (f"Where they differ they mostly pick actions no study tree took in that state — "
+            f"{shown} — whose numbers are still the written guesses: the data showed that "
+            f"the tested actions do less than written, and nothing about the untested ones, "
+            f"so the optimum moves to them.")
+
+
+def _time_near(r: Mapping[str, Any], refits: Sequence[str]) -> str:
+    sbt = _mean(r, SYNTHESIZED, "time_near")
+    parts = [f"{n} {format_number(_mean(r, n, 'time_near'), 1)} s" for n in refits]
+    return (f"Time within 1.83 m of the robot: S-BT {format_number(sbt, 1)} s, "
+            + ", ".join(parts) + f" (of {format_number(r['study']['phase_seconds'], 0)} s).")
+
+
+def _why(r: Mapping[str, Any]) -> str:
+    m = r["markov"]
+    study = r["world"]["study_trees"]
+    cov = r["fits"][-1]["errors"]["study_trees"]["coverage"]
+    explained = study["explained"] / study["transitions"] if study["transitions"] else 0.0
+    return (
+        "1. **The model's reward is locomotion toward the robot, not proximity.**  "
+        "domains/gobot.ppddl pays +1 for a decision after which the child moves toward the "
+        "robot and −1 for one after which it moves away, whatever the distance; the paper "
+        "measures where the child is.  A tree that keeps away from a standing child "
+        "(inviting it to follow) can earn the reward while the distance grows, and one that "
+        "parks beside a child that plays in place earns nothing for it.  Refitting sharpens "
+        "the model's own objective; it cannot make that objective the paper's.\n"
+        "2. **Untested branches keep the written numbers.**  The data come from two trees "
+        "that take one action per state: every other action keeps its prior guess, and a "
+        "fit that lowers what was tried makes what was not tried look best (optimism under "
+        "missing data).  The compiler's guarantee — optimal in the model — then holds in a "
+        "model that is partly data and partly guess.\n"
+        f"3. **The discretized state is not Markov in this world.**  " + _markov_text(m)
+        + "  What happens next depends on what the three atoms do not hold — the exact "
+        f"distance, whether the child is mid-bout or resting, where the robot faces, how "
+        f"habituated the child is, what the robot did before — and how those are "
+        f"distributed in a state depends on the policy that led there.  So the fitted "
+        f"numbers are averages over the hidden situations the data-collecting trees "
+        f"produced; a refit tree changes that mix the moment it runs, and the numbers it "
+        f"was optimized for no longer describe what it meets (even the limit of infinitely "
+        f"many sessions, `refit-limit`, is fitted to the study's trees, not to itself).  "
+        f"Optimal in the MDP is not optimal in the world, and no amount of data fixes that; "
+        f"a richer state (the distance in finer steps, the child's bout, the last action) "
+        f"or re-collecting with each new tree could.\n"
+        f"4. **The fit keeps the model's structure.**  Only "
+        f"{format_number(100 * explained, 0)} % of the world's transitions under the study's "
+        f"trees are ones the model can explain; the rest (a zone change after bubbles, a "
+        f"child who leaves the zone the model says follow brings it to) are counted as "
+        f"mismatches and left out.  `fit` re-weights the branches that are written; it "
+        f"cannot add the ones that are missing, and what it estimates is each branch's share "
+        f"among the transitions the structure allows.\n"
+        f"5. **The intervals{' are too narrow' if cov is not None and cov < 0.85 else ''}.**"
+        f"  The Dirichlet posterior treats every decision as an independent draw; decisions "
+        f"of one session share a child (its interest in each cue, its pace) and follow one "
+        f"another.  After {r['fits'][-1]['sessions']} sessions the 95 % intervals hold the "
+        f"world's number for {_percent(cov)} of the branches with data.\n")
+
+
+def _markov_text(m: Mapping[str, Any]) -> str:
+    if not m["compared"]:
+        return (f"(No (state, action) had {m['at_least']} decisions in both samples here: "
+                f"larger samples measure it.)")
+    return (f"The same (state, action) leads to different successors under the study's "
+            f"trees and under a random robot: of {m['compared']} pairs with at least "
+            f"{m['at_least']} decisions in both, {m['different']} differ (χ² p < .05), total "
+            f"variation {format_number(m['mean_tv'], 3)} on average, up to "
+            f"{format_number(m['max_tv'], 3)}.")
+
+
+def _depends(r: Mapping[str, Any]) -> str:
+    return (
+        "- **Which trees collected the data.**  Only the (state, action) pairs the M-BT "
+        "and the S-BT take are ever measured (the coverage table below); a second round "
+        "that runs the refit tree and fits again would test its choices — the loop the "
+        "paper proposes has to be run more than once.\n"
+        "- **The prior**: an untested branch keeps its written number whatever α; α only "
+        "weighs the first sessions' counts against a uniform guess.\n"
+        "- **The world's documented choices** (`bt_runtime/mocks/gobot_world.toml`): how far "
+        "keep-away backs off (`robot.keep_away_range`, 1.83 m), how long an action runs "
+        "before the tree decides again (`[durations]`, 2–4 s), how much children walk "
+        "(`population.steps_per_hour`), how motion is sensed (one 0.1 s frame against a "
+        "0.02 m floor).  bench/RESULTS.md (\"How the result depends on each parameter\") "
+        "shows how the S-BT and the M-BT move with each; the refit trees inherit that.\n"
+        "- **The model's structure**: its three zones and three motions, its reward "
+        "(locomotion, not distance), and the outcomes it allows per action.\n"
+        "- **The held-out design**: fresh phases with common random numbers (no carry-over "
+        "between trees); the sessions themselves run back to back as the paper's.\n")
+
+
+# ---------------------------------------------------------------- tables
+
+
+def _table(header: Sequence[str], align: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    marks = {"l": ":---", "r": "---:", "c": ":---:"}
+    lines = ["| " + " | ".join(header) + " |",
+             "|" + "|".join(marks[a] for a in align) + "|"]
+    lines += ["| " + " | ".join(row) + " |" for row in rows]
+    return "\n".join(lines) + "\n"
+
+
+def _numbers_table(r: Mapping[str, Any]) -> str:
+    rows = []
+    for f in r["fits"]:
+        e, x = f["errors"]["study_trees"], f["errors"]["random_robot"]
+        v = f["tree"]["values"]
+        rows.append([str(f["sessions"]), f"{f['transitions']:,}", f"{f['explained']:,}",
+                     f"{f['nodes_with_data']}/{len(f['branches'])}",
+                     format_number(e["mae_written"], 3), format_number(e["mae_fitted"], 3),
+                     _percent(e["coverage"]), format_number(x["mae_fitted"], 3),
+                     f"{format_number(v['fitted_model']['sbt'], 2)} / "
+                     f"{format_number(v['fitted_model']['refit'], 2)}",
+                     f"{format_number(v['explored_model']['sbt'], 2)} / "
+                     f"{format_number(v['explored_model']['refit'], 2)}"])
+    return ("Per N: transitions (explained by the model), `probabilistic`s with data, mean "
+            "|model − world| over their branches (world: the study's trees, large sample; "
+            "last: against the random robot's numbers), how often the fitted 95 % interval "
+            "holds the world's number, and the S-BT's / the refit tree's value (mean "
+            "discounted value over the 9 states) under the fitted model and under the "
+            "random robot's model.\n\n"
+            + _table(["N", "transitions", "explained", "with data", "written vs world",
+                      "fitted vs world", "95 % holds", "fitted vs random robot",
+                      "value, fitted model", "value, random robot's model"],
+                     ["r"] * 10, rows))
+
+
+def _percent(x: float | None) -> str:
+    return "–" if x is None else f"{100 * x:.0f} %"
+
+
+def _branch_table(r: Mapping[str, Any]) -> str:
+    fits = r["fits"]
+    last = fits[-1]
+    by_n = [{(n["node"], b["line"], b["col"]): b for n in f["branches"] for b in n["branches"]}
+            for f in fits]
+    rows = []
+    for node in last["branches"]:
+        if not node["observations"]:
+            continue
+        where = ", ".join(f"{t} {', '.join(_short_pairs(p))}"
+                          for t, p in sorted(node["data_from"].items()))
+        for b in node["branches"]:
+            key = (node["node"], b["line"], b["col"])
+            fitted = " / ".join(format_number(m[key]["estimate"], 2) for m in by_n)
+            low, high = b["interval"]
+            worlds = [b[w] for w in ("study_trees", "random_robot")]
+            rows.append([f"{node['action']} {node['node']}", where, b["outcome"], b["written"],
+                         fitted, f"[{format_number(low, 2)}, {format_number(high, 2)}]",
+                         *("–" if w is None else format_number(w["frequency"], 2)
+                           for w in worlds)])
+    ns = " / ".join(str(f["sessions"]) for f in fits)
+    missing = [n for n in last["branches"] if not n["observations"]]
+    return ("\nThe branches with data (fitted after N = " + ns + " sessions; the interval "
+            f"after {last['sessions']}; the world's frequencies):\n\n"
+            + _table(["node", "data from", "outcome", "written", f"fitted ({ns})",
+                      "95 % interval", "world, study's trees", "world, random robot"],
+                     ["l", "l", "l", "r", "r", "r", "r", "r"], rows)
+            + f"\nNo data at any N ({len(missing)} `probabilistic`s, numbers as written): "
+            + ", ".join(f"{n['action']} {n['node']}" for n in missing) + ".\n")
+
+
+def _short_pairs(pairs: Sequence[str]) -> list[str]:
+    return [p.split(" ")[0] for p in pairs]
+
+
+def _trees_table(r: Mapping[str, Any]) -> str:
+    trees = _trees(r)
+    labels = ["refit-" + x for x in _labels(r)]
+    states = [s["state"] for s in trees[0]["states"]]
+    mbt = dict((p.split(" ")[0], p.split(" ")[1]) for p in r["coverage"]["pairs"][MANUAL])
+    rows = []
+    for i, state in enumerate(states):
+        sbt = trees[0]["states"][i]["sbt"]
+        row = [state, _act(mbt.get(state)), _act(sbt)]
+        for t in trees:
+            a = t["states"][i]["refit"]
+            row.append(_act(a) + ("" if a == sbt else " ✱"))
+        rows.append(row)
+    rows.append(["nodes", str(_nodes(r, MANUAL)), str(_nodes(r, SYNTHESIZED)),
+                 *(str(t["nodes"]) for t in trees)])
+    rows.append(["edit distance to the S-BT", "", "0", *(str(t["edit_distance"]) for t in trees)])
+    return ("The action each tree takes in every state (✱: not the S-BT's), the paper's "
+            "abbreviations (F follow, KA keep-away, B bubbles, L lights, S sounds).\n\n"
+            + _table(["state", MANUAL, SYNTHESIZED, *labels],
+                     ["l"] + ["c"] * (2 + len(trees)), rows))
+
+
+def _act(action: str | None) -> str:
+    return "–" if action is None else ACTION_SHORT.get(action, action)
+
+
+def _held_table(r: Mapping[str, Any]) -> str:
+    held = r["held_out"]
+    out = [f"{r['study']['held_out_children']} held-out children, every condition in a fresh "
+           "phase with the child's own random stream; mean (SD), and against the S-BT the "
+           "paired mean difference [95 % CI] with the paired t test's p (Tukey with two "
+           "conditions), the Wilcoxon signed-rank p, and the paper's count (closer, or more).  "
+           "p-values are not corrected for the several comparisons.\n"]
+    for measure, (title, unit, decimals) in _MEASURES.items():
+        rows = []
+        for name in held["conditions"]:
+            d = held["summary"][name][measure]
+            if d is None:
+                rows.append([name, "–", "", "", "", ""])
+                continue
+            cell = f"{format_number(d['mean'], decimals)} ({format_number(d['sd'], decimals)})"
+            v = held["vs_sbt"].get(name, {}).get(measure)
+            if v is None or "paired_t" not in v:
+                rows.append([name, cell, "", "", "", ""])
+                continue
+            low, high = v["ci95"]
+            rows.append([name, cell,
+                         f"{format_number(v['paired_t']['diff'], decimals)} "
+                         f"[{format_number(low, decimals)}, {format_number(high, decimals)}]",
+                         format_p(v["paired_t"]["p"]).removeprefix("p "),
+                         format_p(v["signed_rank"]["p"]).removeprefix("p "),
+                         f"{v['count']['count']}/{v['count']['n']}"])
+        out.append(f"**{title.capitalize()}**" + (f" ({unit})" if unit else "") + "\n\n"
+                   + _table(["condition", "mean (SD)", "vs S-BT", "p (t)", "p (Wilcoxon)",
+                             "count"], ["l", "r", "r", "r", "r", "r"], rows))
+    shares = []
+    for name in held["conditions"]:
+        acts = held["summary"][name]["actions"]
+        if acts:
+            shares.append([name, ", ".join(f"{_act(a)} {100 * x:.0f} %"
+                                           for a, x in sorted(acts.items(),
+                                                              key=lambda kv: -kv[1]))])
+    out.append("What each tree did (share of its decisions):\n\n"
+               + _table(["condition", "actions"], ["l", "l"], shares))
+    return "\n".join(out)
+
+
+def _markov_table(r: Mapping[str, Any]) -> str:
+    m = r["markov"]
+    rows = [[p["state"], _act(p["action"]), f"{p['n'][0]:,} / {p['n'][1]:,}",
+             format_number(p["tv"], 3), format_p(p["p"]).removeprefix("p ")]
+            for p in sorted(m["pairs"], key=lambda p: -p["tv"])]
+    actions = sorted({a for s in r["world"].values() for a in
+                      (row["action"] for row in s["structure"])})
+    share_rows = []
+    for a in actions:
+        cells = []
+        for name in ("study_trees", "random_robot"):
+            rows_a = [row for row in r["world"][name]["structure"] if row["action"] == a]
+            n = sum(row["n"] for row in rows_a)
+            ok = sum(row["explained"] * row["n"] for row in rows_a)
+            cells.append("–" if not n else f"{100 * ok / n:.0f} % of {n:,}")
+        share_rows.append([_act(a), *cells])
+    return ("The successor distribution of each (state, action) with at least "
+            f"{m['at_least']} decisions in both samples: the world's sessions under the "
+            "study's trees against the random robot's phases (total variation, χ² test of "
+            "homogeneity).  If the three atoms were the world's state, both would be the "
+            "same.\n\n"
+            + _table(["state", "action", "decisions", "total variation", "p"],
+                     ["l", "l", "r", "r", "r"], rows)
+            + "\nShare of the world's transitions the model's structure can explain, per "
+              "action:\n\n"
+            + _table(["action", "study's trees", "random robot"], ["l", "r", "r"],
+                     share_rows))

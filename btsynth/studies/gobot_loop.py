@@ -1,0 +1,120 @@
+"""Closing GoBot's loop: the study's sessions, fit, recompile, the refit tree held out.
+
+`btsynth study gobot-loop --sessions 1,3,11,30 --seed S --out DIR [--world FILE]` runs
+the GoBot study's sessions (GoBot paper §4: control, M-BT and S-BT phases back to back) in
+the GoBot world, fits the probabilities of domains/gobot.ppddl (`--domain`) to the first N
+sessions for each N (`btsynth fit`), recompiles each fitted model, and runs every refit
+tree beside the M-BT, the S-BT and the inactive robot on a fixed set of new children
+(`bt_study.gobot_loop`).  Writes DIR/results.json, DIR/gobot_loop.svg and .png,
+DIR/report.md, DIR/gobot_fitted_N.ppddl and DIR/gobot_refit_N.xml for each N, and the
+same for the world's own numbers (`_limit`: under the study's trees, `_random`: under a
+random robot).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from btsynth.arguments import positive
+from btsynth.errors import BtsynthError
+from btsynth.files import read_text, read_tree, write_bytes
+from btsynth.progress import Meter
+from btsynth.studies import writable
+from btsynth.worlds import ROOT, shown
+
+MODEL = ROOT / "domains" / "gobot.ppddl"
+MANUAL = ROOT / "domains" / "gobot_manual.xml"
+SESSIONS = "1,3,11,30"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--sessions", default=SESSIONS, metavar="N,N,...",
+                        help=f"numbers of sessions to fit to, nested (default {SESSIONS})")
+    parser.add_argument("--phase-minutes", type=positive(float), default=5.0, metavar="M",
+                        help="length of every phase (default 5, as the paper)")
+    parser.add_argument("--hz", type=positive(float), default=10.0,
+                        help="tick rate of the simulated clock (default 10)")
+    parser.add_argument("--children", type=positive(int), default=30, metavar="K",
+                        help="held-out children every tree meets (default 30)")
+    parser.add_argument("--world-sessions", type=positive(int), default=300, metavar="W",
+                        help="sessions of the sample that measures the world's numbers under "
+                             "the study's trees (default 300)")
+    parser.add_argument("--explore-phases", type=positive(int), default=600, metavar="P",
+                        help="phases of the random robot that measures every branch "
+                             "(default 600)")
+    parser.add_argument("--prior", type=positive(float), default=1.0, metavar="ALPHA",
+                        help="symmetric Dirichlet prior of fit (default 1)")
+    parser.add_argument("--domain", type=Path, default=MODEL, metavar="DOMAIN",
+                        help="the model, domain and problem in one file (default "
+                             "domains/gobot.ppddl); its tree is the S-BT")
+    parser.add_argument("--manual", type=Path, default=MANUAL, metavar="TREE",
+                        help="the M-BT (default domains/gobot_manual.xml)")
+    parser.add_argument("--world", type=Path, metavar="FILE",
+                        help="TOML merged over the documented GoBot world")
+
+
+def study(args: argparse.Namespace) -> int:
+    """Run the loop, write its files, and print what it found."""
+    from bt_study.gobot import CONTROL, MANUAL as MANUAL_NAME, SYNTHESIZED, Condition
+    from bt_study.gobot import check_conditions
+    from bt_study.gobot_loop import Settings, compile_text, run_loop
+    from bt_study.gobot_loop_report import files
+    from btsynth.worlds.gobot import load
+
+    settings = Settings(sessions=counts(args.sessions), seed=args.seed,
+                        seconds=60.0 * args.phase_minutes, hz=args.hz,
+                        children=int(args.children), world_sessions=int(args.world_sessions),
+                        explore_phases=int(args.explore_phases), prior=args.prior)
+    settings.check()
+    world = load(args.world)
+    manual = read_tree(args.manual)
+    domain = shown(args.domain)
+    written = compile_text(read_text(args.domain), domain)
+    check_conditions([Condition(CONTROL, None), Condition(MANUAL_NAME, manual,
+                                                          shown(args.manual)),
+                      Condition(SYNTHESIZED, written.tree, domain)], world)
+    out: Path = args.out
+    writable(out)
+    meter = Meter()
+    try:
+        done = run_loop(written, manual, world, settings, domain, progress=meter.progress,
+                        sources={MANUAL_NAME: shown(args.manual)})
+        output = files(done)
+    finally:
+        meter.done()
+    for name, data in output.items():
+        write_bytes(out / name, data)
+    held = done.results["held_out"]
+    for fitted in done.results["fits"]:
+        name = f"refit-{fitted['sessions']}"
+        d = held["vs_sbt"][name]["mean_distance"]
+        print(f"{fitted['sessions']:>3} sessions: {fitted['transitions']} transitions "
+              f"({fitted['explained']} explained), {fitted['nodes_with_data']} of "
+              f"{len(fitted['branches'])} probabilistics with data; tree "
+              f"{fitted['tree']['nodes']} nodes, {fitted['tree']['changed']} states changed; "
+              f"distance {d['mean_a']:.2f} m (S-BT {d['mean_b']:.2f} m, "
+              f"p = {d['paired_t']['p']:.3g})")
+    print(f"wrote {', '.join(str(out / name) for name in output)}")
+    return 0
+
+
+def counts(text: str) -> tuple[int, ...]:
+    """`1,3,11,30` → (1, 3, 11, 30); sorted; an error says what is wrong."""
+    found = []
+    for part in text.split(","):
+        if not part.strip():
+            continue
+        try:
+            n = int(part)
+        except ValueError:
+            raise BtsynthError(f"--sessions {text}: write session counts such as 1,3,11,30"
+                               ) from None
+        if n < 1:
+            raise BtsynthError(f"--sessions {text}: a fit needs at least one session")
+        if n in found:
+            raise BtsynthError(f"--sessions {text}: {n} is given twice")
+        found.append(n)
+    if not found:
+        raise BtsynthError(f"--sessions {text!r}: give at least one session count")
+    return tuple(sorted(found))
