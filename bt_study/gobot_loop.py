@@ -29,8 +29,9 @@ does that in the simulated world (`bt_runtime.mocks.gobot`):
    every condition, so the paired differences come from the trees).  Measures as the
    paper's (`bt_study.gobot_measures`), and the model's own reward measured in the world:
    the share of decisions after which the child moves toward the robot, less the share
-   after which it moves away.  Refit against S-BT: paired t (Tukey with two conditions),
-   Wilcoxon signed-rank and the paper's counts (`bt_study.stats`).
+   after which it moves away — beside what the tree's own model expected of those very
+   decisions (`expected_approach`).  Each tree against the S-BT: paired t (Tukey with two
+   conditions), Wilcoxon signed-rank and the paper's counts (`bt_study.stats`).
 
 Randomness: one `numpy.random.Generator(seed)` and its spawned streams, in a fixed layout:
 0 and 1 are exactly `bt_study.gobot.plan`'s (so the sessions are those of `btsynth study
@@ -401,6 +402,7 @@ class Played:
     toward: int
     away: int
     actions: Mapping[str, int]
+    taken: Mapping[tuple[frozenset[str], str], int]  # (state, action) → decisions
 
     @property
     def approach(self) -> float | None:
@@ -429,7 +431,30 @@ def play(tree: Tree | None, world: World, child: Child, rng: np.random.Generator
     found = decisions(phase.run, source)
     count, toward, away = found.outcomes
     actions = Counter(t.action for t in found.transitions)
-    return Played(phase.measures, count, toward, away, dict(sorted(actions.items())))
+    taken = Counter((frozenset(t.true_atoms), t.action) for t in found.transitions)
+    return Played(phase.measures, count, toward, away, dict(sorted(actions.items())),
+                  dict(taken))
+
+
+def expected_approach(model: Model, played: Played) -> float | None:
+    """What `model` expects of the decisions of a phase: the mean, over the (state, action)
+    pairs the tree took in the world, of P(moving toward next) − P(moving away next) — to
+    set beside what the world gave (`Played.approach`).  Pairs outside the model are
+    skipped."""
+    mdp = model.run.mdp
+    assert mdp is not None
+    atoms = [frozenset(mdp.true_atoms(s)) for s in range(mdp.n_states)]
+    index = {state: s for s, state in enumerate(atoms)}
+    actions = {x.text: a for a, x in enumerate(mdp.grounding.actions)}
+    gain = np.array([(TOWARD in x) - (AWAY in x) for x in atoms], dtype=float)
+    total = weight = 0.0
+    for (state, action), n in played.taken.items():
+        s, a = index.get(state), actions.get(action)
+        if s is None or a is None or not mdp.available[a, s]:
+            continue
+        total += n * float((mdp.P[a].getrow(s) @ gain)[0])
+        weight += n
+    return total / weight if weight else None
 
 
 def held_out(conditions: Sequence[tuple[str, Tree | None]], world: World, seed: int,
@@ -663,6 +688,8 @@ def run_loop(written: Model, manual: Tree, world: World, settings: Settings, pat
     children = held_out_children(world, settings.seed, settings.children)
     played = held_out(conditions, world, settings.seed, children, settings.seconds,
                       settings.hz, tick)
+    own = {MANUAL: written, SYNTHESIZED: written, STUDY_LIMIT: limit[LIMIT],
+           EXPLORED: limit[RANDOM]} | {refit_name(r.sessions): r.model for r in models}
     sources = dict(sources or {})
     results = {
         "study": {
@@ -688,7 +715,7 @@ def run_loop(written: Model, manual: Tree, world: World, settings: Settings, pat
         "markov": markov(samples["study_trees"], samples["random_robot"]),
         "fits": fits,
         "limits": {key: _tree_json(m, written, limit[RANDOM]) for key, m in limit.items()},
-        "held_out": _held_json(played, [c for c, _ in conditions], children),
+        "held_out": _held_json(played, [c for c, _ in conditions], children, own),
     }
     fitted = {str(r.sessions): r.model.text for r in models} | \
         {key: m.text for key, m in limit.items()}
@@ -730,7 +757,13 @@ def world_samples(written: Model, trees: Mapping[str, Tree | None], world: World
 
 
 def _held_json(played: Mapping[str, Sequence[Played]], names: Sequence[str],
-               children: Sequence[Child]) -> dict[str, Any]:
+               children: Sequence[Child], own: Mapping[str, Model]) -> dict[str, Any]:
+    expected = {}
+    for name, model in own.items():
+        values = [expected_approach(model, p) for p in played[name]]
+        known = [v for v in values if v is not None]
+        expected[name] = {"per_child": values,
+                          "mean": float(np.mean(known)) if known else None}
     return {
         "children": [{"id": f"H{j + 1:02d}", "child": c.as_json()}
                      for j, c in enumerate(children)],
@@ -743,6 +776,11 @@ def _held_json(played: Mapping[str, Sequence[Played]], names: Sequence[str],
         "summary": {c: summarize(played[c]) for c in names},
         "vs_sbt": {c: compare(played, c, SYNTHESIZED) for c in names
                    if c not in (CONTROL, SYNTHESIZED)},
+        "expected_approach": {
+            "what": "the approach per decision each tree's own model (the written one for "
+                    "the M-BT and S-BT, the fitted one for a refit tree) expects of the "
+                    "(state, action) pairs the tree took in the world",
+            "by_condition": {c: expected[c] for c in names if c in expected}},
     }
 
 

@@ -18,7 +18,7 @@ from typing import Any
 from bt_study.figures import STYLE, Rendered, render
 from bt_study.gobot import CONTROL, MANUAL, SYNTHESIZED, results_json
 from bt_study.gobot_loop import (ACTION_SHORT, EXPLORED, STUDY_LIMIT, LoopRun, refit_name)
-from bt_study.report import format_number, format_p
+from bt_study.report import format_number, format_p, format_p_value
 
 _INK, _GREY = "#222222", "#9e9e9e"
 _COLOURS = {CONTROL: "#9e9e9e", MANUAL: "#1e88e5", SYNTHESIZED: "#e53935",
@@ -120,6 +120,13 @@ def _distance(ax: Any, results: Mapping[str, Any]) -> None:
 def _approach(ax: Any, results: Mapping[str, Any]) -> None:
     _held(ax, results, "approach", "The model's reward, measured in the world",
           "(toward − away) per decision")
+    expected = results["held_out"]["expected_approach"]["by_condition"]
+    names = _refits(results) + [STUDY_LIMIT, EXPLORED]
+    ax.plot(range(len(names)), [expected[n]["mean"] for n in names], linestyle="none",
+            marker="_", markersize=14, color=_INK, label="expected by its own model",
+            gid="approach-expected")
+    ax.axhline(0.0, color=_GREY, linewidth=0.6)
+    ax.legend(fontsize=7, frameon=False, loc="best")
 
 
 def _sizes(ax: Any, results: Mapping[str, Any]) -> None:
@@ -170,7 +177,7 @@ def _scatter(ax: Any, results: Mapping[str, Any]) -> None:
         last = k == len(fits) - 1
         ax.errorbar(xs, ys, yerr=[lows, highs] if last else None, fmt="o", markersize=3.5,
                     color=colour, elinewidth=0.7, capsize=0,
-                    label=f"fitted, {fitted['sessions']} sessions"
+                    label=f"fitted, {_sessions(fitted['sessions'])}"
                     + (" (95 % intervals)" if last else ""),
                     gid=f"fitted-{fitted['sessions']}")
     ax.plot(written_x, written_y, linestyle="none", marker="x", color=_INK, markersize=5,
@@ -179,8 +186,12 @@ def _scatter(ax: Any, results: Mapping[str, Any]) -> None:
     ax.set_ylim(-0.02, 1.02)
     ax.set_xlabel("the world's frequency (study's trees, large sample)")
     ax.set_ylabel("probability in the model")
-    ax.set_title("Branches with data: fitted and written vs the world")
+    ax.set_title("Fitted and written vs the world's numbers")
     ax.legend(fontsize=7, frameon=False, loc="upper left")
+
+
+def _sessions(n: int) -> str:
+    return f"{n} session" + ("" if n == 1 else "s")
 
 
 def _errors(ax: Any, results: Mapping[str, Any]) -> None:
@@ -201,10 +212,11 @@ def _errors(ax: Any, results: Mapping[str, Any]) -> None:
     ax.set_xscale("log")
     ax.set_xticks(n, [str(k) for k in n])
     ax.minorticks_off()
+    ax.set_ylim(0, ax.get_ylim()[1] * 2.0)  # room for the legend above the lines
     ax.set_xlabel("sessions fitted to")
     ax.set_ylabel("mean |model − world| over branches with data")
     ax.set_title("How far the numbers are from the world's")
-    ax.legend(fontsize=7, frameon=False, loc="best")
+    ax.legend(fontsize=7, frameon=False, loc="upper right")
 
 
 def _markov(ax: Any, results: Mapping[str, Any]) -> None:
@@ -218,10 +230,10 @@ def _markov(ax: Any, results: Mapping[str, Any]) -> None:
     if not pairs:
         ax.text(0.5, 0.5, "no (state, action) with enough decisions in both samples",
                 ha="center", va="center", transform=ax.transAxes, fontsize=8)
-    ax.set_xlabel("total variation between the two samples' successor distributions")
+    ax.set_xlabel("total variation, study's trees vs random robot")
     m = results["markov"]
-    ax.set_title(f"Same state and action, two policies: {m['different']} of {m['compared']} "
-                 "differ (red: χ² p < .05)", fontsize=8.5)
+    ax.set_title(f"Same (state, action), two policies:\n{m['different']} of {m['compared']} "
+                 "differ (red: χ² p < .05)")
 
 
 _ACCENT = "#c0392b"
@@ -327,17 +339,16 @@ def _findings(r: Mapping[str, Any]) -> str:
         f"the other {total - with_data} keep their written numbers however many sessions "
         f"are fitted.  Over the branches with data the written numbers are "
         f"{format_number(e0['mae_written'], 3)} from the world's on average; the fitted ones "
-        f"{format_number(e0['mae_fitted'], 3)} after {first['sessions']} session(s) and "
+        f"{format_number(e0['mae_fitted'], 3)} after {_sessions(first['sessions'])} and "
         f"{format_number(e1['mae_fitted'], 3)} after {last['sessions']}.  "
         + _biggest_move(last))
     changed = [f"{t['changed']}" for t in (f["tree"] for f in fits)]
     sizes = ", ".join(f"{f['tree']['nodes']}" for f in fits)
     lines.append(
-        f"- **The tree changes at once and keeps changing.**  The refit trees have {sizes} "
-        f"nodes (N = {', '.join(str(f['sessions']) for f in fits)}; the S-BT "
-        f"{_nodes(r, SYNTHESIZED)}) and take another action than the S-BT in "
-        f"{', '.join(changed)} of {len(last['tree']['states'])} states.  "
-        + _untested(r))
+        f"- **The tree changes at once.**  The refit trees have {sizes} nodes (N = "
+        f"{', '.join(str(f['sessions']) for f in fits)}; the S-BT {_nodes(r, SYNTHESIZED)}) "
+        f"and take another action than the S-BT in {', '.join(changed)} of "
+        f"{len(last['tree']['states'])} states." + _consecutive(r) + "  " + _untested(r))
     parts = []
     for name in refits:
         v = _vs(r, name, "mean_distance")
@@ -355,29 +366,33 @@ def _findings(r: Mapping[str, Any]) -> str:
         f"{format_number(_mean(r, CONTROL, 'mean_distance'), 2)} m; " + "; ".join(parts)
         + f".  The trees of the world's own numbers: refit-limit "
         f"{_diff_text(_vs(r, STUDY_LIMIT, 'mean_distance'), 'm', 2)}, refit-random "
-        f"{_diff_text(_vs(r, EXPLORED, 'mean_distance'), 'm', 2)} against the S-BT.")
+        f"{_diff_text(_vs(r, EXPLORED, 'mean_distance'), 'm', 2)} against the S-BT."
+        + _idle_robot(r))
     approach = [(name, _vs(r, name, "approach")) for name in refits + [STUDY_LIMIT, EXPLORED]]
     gained = [n for n, v in approach if "paired_t" in v and v["paired_t"]["p"] < 0.05
               and v["paired_t"]["diff"] > 0]
     lost = [n for n, v in approach if "paired_t" in v and v["paired_t"]["p"] < 0.05
             and v["paired_t"]["diff"] < 0]
-    believed = [(f["sessions"], f["tree"]["values"]["fitted_model"]) for f in fits]
+    expected = r["held_out"]["expected_approach"]["by_condition"]
+    shown = [SYNTHESIZED, MANUAL] + refits + [STUDY_LIMIT, EXPLORED]
     lines.append(
-        f"- **What the model promises is not what the world pays.**  Under its own fitted "
-        f"model each refit tree is worth far more than the S-BT ("
-        + ", ".join(f"N = {n}: {format_number(v['refit'], 2)} against "
-                    f"{format_number(v['sbt'], 2)}" for n, v in believed)
-        + ", mean discounted value over the states); measured in the world, the model's "
-        f"reward — the share of decisions after which the child moves toward the robot, "
-        f"less the share after which it moves away — is S-BT "
-        f"{format_number(_mean(r, SYNTHESIZED, 'approach'), 3)}, M-BT "
-        f"{format_number(_mean(r, MANUAL, 'approach'), 3)}, "
-        + ", ".join(f"{n} {format_number(_mean(r, n, 'approach'), 3)}"
-                    for n in refits + [STUDY_LIMIT, EXPLORED])
-        + ".  " + (f"Significantly higher than the S-BT's for {', '.join(gained)}"
+        "- **What the model promises is not what the world pays.**  The model's reward is "
+        "the share of decisions after which the child moves toward the robot, less the "
+        "share after which it moves away.  Of the decisions each tree took held out, its "
+        "own model (the written one for the S-BT and M-BT, the fitted one for a refit tree) "
+        "expected, and the world gave: "
+        + "; ".join(f"{n} {format_number(expected[n]['mean'], 3)} → "
+                    f"{format_number(_mean(r, n, 'approach'), 3)}" for n in shown)
+        + ".  " + (f"Significantly more than the S-BT's for {', '.join(gained)}"
                    if gained else "No refit tree earns significantly more of it than the "
                    "S-BT")
-        + (f"; significantly lower for {', '.join(lost)}." if lost else "."))
+        + (f"; significantly less for {', '.join(lost)}." if lost else ".")
+        + _gap(r, expected)
+        + "  (Under its own model each refit tree is worth more than the S-BT: "
+        + ", ".join(f"N = {f['sessions']}: {format_number(v['refit'], 2)} against "
+                    f"{format_number(v['sbt'], 2)}"
+                    for f, v in ((f, f["tree"]["values"]["fitted_model"]) for f in fits))
+        + ", mean discounted value over the states.)")
     better = bool(closer) and not farther
     lines.append(
         "- **So, by the paper's measures, refitting to the world's own dynamics "
@@ -411,21 +426,90 @@ def _biggest_move(fitted: Mapping[str, Any]) -> str:
 
 
 def _untested(r: Mapping[str, Any]) -> str:
-    """The refit trees' actions in states where no study tree took them."""
-    taken = {p for pairs in r["coverage"]["pairs"].values() for p in pairs}
+    """Where the refit trees leave the S-BT's action: how often for one whose numbers in
+    that state no data touched."""
+    informed = {pair for n in r["coverage"]["nodes"] if n["data_from"] for pair in n["applies"]}
+    changed = 0
     untested: dict[str, list[str]] = {}
     for f in r["fits"]:
         for st in f["tree"]["states"]:
-            action = st["refit"]
-            if action is not None and f"{st['state']} {action}" not in taken:
-                untested.setdefault(f"{st['state']} {action}", []).append(str(f["sessions"]))
-    if not untested:
-        return "Every action they take is one a study tree took in that state."
+            if not st["changed"] or st["refit"] is None:
+                continue
+            changed += 1
+            pair = f"{st['state']} {st['refit']}"
+            if pair not in informed:
+                untested.setdefault(pair, []).append(str(f["sessions"]))
+    if not changed:
+        return ""
+    count = sum(len(ns) for ns in untested.values())
     shown = "; ".join(f"{pair} (N = {', '.join(ns)})" for pair, ns in sorted(untested.items()))
-    return (f"Where they differ they mostly pick actions no study tree took in that state — "
-            f"{shown} — whose numbers are still the written guesses: the data showed that "
-            f"the tested actions do less than written, and nothing about the untested ones, "
-            f"so the optimum moves to them.")
+    text = (f"Of the {changed} (state, N) where a refit tree leaves the S-BT's action, {count} "
+            f"take an action whose numbers in that state no data touched")
+    if not count:
+        return text + "."
+    return (text + f" — {shown}: the written guesses still.  The data showed that the "
+            f"actions tried do less than written and said nothing of the others, so the "
+            f"optimum moves to those.")
+
+
+def _consecutive(r: Mapping[str, Any]) -> str:
+    fits = r["fits"]
+    steps = []
+    for a, b in zip(fits, fits[1:]):
+        n = sum(x["refit"] != y["refit"] for x, y in zip(a["tree"]["states"],
+                                                          b["tree"]["states"]))
+        steps.append(f"{a['sessions']} → {b['sessions']}: {n}")
+    return ("  States whose action changes from one N to the next: " + ", ".join(steps)
+            + ".") if steps else ""
+
+
+def _keep_away(r: Mapping[str, Any]) -> str:
+    """The refit tree that earns the most of the model's reward, and the distance it keeps;
+    and the one that keeps away most."""
+    held = r["held_out"]
+    names = _refits(r) + [STUDY_LIMIT, EXPLORED]
+    text = ""
+    best = max(names, key=lambda n: _mean(r, n, "approach") or -math.inf)
+    d, a = _vs(r, best, "mean_distance"), _vs(r, best, "approach")
+    if "paired_t" in d and "paired_t" in a:
+        text += (f"  Held out, the tree that earns the most of the model's reward is {best} "
+                 f"({_diff_text(a, '', 3)} per decision against the S-BT), and with it the "
+                 f"child–robot distance changes by {_diff_text(d, 'm', 2)}.")
+    share, name = max((held["summary"][n]["actions"].get("(keep-away)", 0.0), n)
+                      for n in _refits(r))
+    d, a = _vs(r, name, "mean_distance"), _vs(r, name, "approach")
+    if share >= 0.25 and "paired_t" in d and "paired_t" in a:
+        text += (f"  {name} keeps away in {100 * share:.0f} % of its decisions: the distance "
+                 f"changes by {_diff_text(d, 'm', 2)}, the model's reward per decision by "
+                 f"{_diff_text(a, '', 3)}.")
+    return text
+
+
+def _gap(r: Mapping[str, Any], expected: Mapping[str, Any]) -> str:
+    """How much of the promise comes from untested branches: the random robot's model
+    measured every branch, the limit's model has the world's numbers where the study's
+    trees give data and the written ones elsewhere."""
+    gaps = {n: (expected[n]["mean"], _mean(r, n, "approach")) for n in (STUDY_LIMIT, EXPLORED)}
+    if any(e is None or m is None for e, m in gaps.values()):
+        return ""
+    (le, lm), (ee, em) = gaps[STUDY_LIMIT], gaps[EXPLORED]
+    lead = ("Most of the gap is the untested branches" if abs(le - lm) > 2 * abs(ee - em)
+            else "The untested branches are not what makes the gap")
+    return (f"  {lead}: refit-limit's model has the world's "
+            f"numbers wherever the study's trees give data and the written ones elsewhere, "
+            f"and promises {format_number(le, 3)} for {format_number(lm, 3)}; refit-random's "
+            f"model measured every branch and promises {format_number(ee, 3)} for "
+            f"{format_number(em, 3)}.")
+
+
+def _idle_robot(r: Mapping[str, Any]) -> str:
+    control = _mean(r, CONTROL, "mean_distance")
+    trees = [_mean(r, n, "mean_distance") for n in r["held_out"]["conditions"] if n != CONTROL]
+    if control is None or any(t is None or t < control for t in trees):
+        return ""
+    return ("  No tree keeps children closer than the robot that does nothing: in these fresh "
+            "phases it stays where each phase starts it, mid-floor, and children play around "
+            "it.")
 
 
 def _time_near(r: Mapping[str, Any], refits: Sequence[str]) -> str:
@@ -442,12 +526,14 @@ def _why(r: Mapping[str, Any]) -> str:
     explained = study["explained"] / study["transitions"] if study["transitions"] else 0.0
     return (
         "1. **The model's reward is locomotion toward the robot, not proximity.**  "
-        "domains/gobot.ppddl pays +1 for a decision after which the child moves toward the "
+        f"The model (`{r['study']['domain']}`) pays +1 for a decision after which the child "
+        "moves toward the "
         "robot and −1 for one after which it moves away, whatever the distance; the paper "
         "measures where the child is.  A tree that keeps away from a standing child "
         "(inviting it to follow) can earn the reward while the distance grows, and one that "
         "parks beside a child that plays in place earns nothing for it.  Refitting sharpens "
-        "the model's own objective; it cannot make that objective the paper's.\n"
+        "the model's own objective; it cannot make that objective the paper's."
+        + _keep_away(r) + "\n"
         "2. **Untested branches keep the written numbers.**  The data come from two trees "
         "that take one action per state: every other action keeps its prior guess, and a "
         "fit that lowers what was tried makes what was not tried look best (optimism under "
@@ -634,8 +720,8 @@ def _held_table(r: Mapping[str, Any]) -> str:
             rows.append([name, cell,
                          f"{format_number(v['paired_t']['diff'], decimals)} "
                          f"[{format_number(low, decimals)}, {format_number(high, decimals)}]",
-                         format_p(v["paired_t"]["p"]).removeprefix("p "),
-                         format_p(v["signed_rank"]["p"]).removeprefix("p "),
+                         format_p_value(v["paired_t"]["p"]),
+                         format_p_value(v["signed_rank"]["p"]),
                          f"{v['count']['count']}/{v['count']['n']}"])
         out.append(f"**{title.capitalize()}**" + (f" ({unit})" if unit else "") + "\n\n"
                    + _table(["condition", "mean (SD)", "vs S-BT", "p (t)", "p (Wilcoxon)",
@@ -655,7 +741,7 @@ def _held_table(r: Mapping[str, Any]) -> str:
 def _markov_table(r: Mapping[str, Any]) -> str:
     m = r["markov"]
     rows = [[p["state"], _act(p["action"]), f"{p['n'][0]:,} / {p['n'][1]:,}",
-             format_number(p["tv"], 3), format_p(p["p"]).removeprefix("p ")]
+             format_number(p["tv"], 3), format_p_value(p["p"])]
             for p in sorted(m["pairs"], key=lambda p: -p["tv"])]
     actions = sorted({a for s in r["world"].values() for a in
                       (row["action"] for row in s["structure"])})

@@ -161,6 +161,12 @@ def test_results_have_every_part(results: dict[str, Any]) -> None:
     assert d["mean_a"] - d["mean_b"] == pytest.approx(d["paired_t"]["diff"])
     assert d["ci95"][0] <= d["paired_t"]["diff"] <= d["ci95"][1]
     assert set(results["world"]) == {"study_trees", "random_robot"}
+    one, two = results["fits"]  # nested: the second count only adds transitions
+    assert one["transitions"] < two["transitions"]
+    for a, b in zip(one["branches"], two["branches"], strict=True):
+        assert all(x["count"] <= y["count"] for x, y in zip(a["branches"], b["branches"]))
+    expected = held["expected_approach"]["by_condition"]
+    assert set(expected) == set(held["conditions"]) - {"control"}
 
 
 def test_coverage_says_which_tree_informs_which_branch(results: dict[str, Any]) -> None:
