@@ -76,9 +76,11 @@ SESSIONS = (1, 3, 11, 30)
 CHILDREN = 30
 """Held-out children (more than the paper's 11: the comparison is paired and simulated)."""
 WORLD_SESSIONS = 300
-"""Sessions of the world's sample under the study's trees: ten times the largest N."""
+"""Sessions of the world's sample under the study's trees: ten times the largest N (about
+50,000 transitions).  With 100 the refit-N results are the same but the limit's tree is
+another in two states (bench/RESULTS.md): close decisions need the large sample."""
 EXPLORE_PHASES = 600
-"""Five-minute phases of the random robot: about 60,000 decisions, ~800 per (state, action)."""
+"""Five-minute phases of the random robot: about 57,000 decisions, ~800 per (state, action)."""
 TRAINING, HELD_OUT, WORLD, EXPLORE = 0, 2, 3, 4  # the seed's streams (1: training phases)
 LIMIT, RANDOM = "limit", "random"
 STUDY_LIMIT, EXPLORED = "refit-limit", "refit-random"

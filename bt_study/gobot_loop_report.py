@@ -539,7 +539,7 @@ def _why(r: Mapping[str, Any]) -> str:
         "fit that lowers what was tried makes what was not tried look best (optimism under "
         "missing data).  The compiler's guarantee — optimal in the model — then holds in a "
         "model that is partly data and partly guess.\n"
-        f"3. **The discretized state is not Markov in this world.**  " + _markov_text(m)
+        f"3. **{_markov_heading(m)}**  " + _markov_text(m)
         + "  What happens next depends on what the three atoms do not hold — the exact "
         f"distance, whether the child is mid-bout or resting, where the robot faces, how "
         f"habituated the child is, what the robot did before — and how those are "
@@ -563,6 +563,16 @@ def _why(r: Mapping[str, Any]) -> str:
         f"of one session share a child (its interest in each cue, its pace) and follow one "
         f"another.  After {r['fits'][-1]['sessions']} sessions the 95 % intervals hold the "
         f"world's number for {_percent(cov)} of the branches with data.\n")
+
+
+def _markov_heading(m: Mapping[str, Any]) -> str:
+    """What the Markov comparison found, as the point's heading."""
+    if not m["compared"]:
+        return "Whether the discretized state is Markov here, the samples cannot tell."
+    if not m["different"]:
+        return ("The discretized state looked Markov in these samples, but the fit still "
+                "averages over what it does not hold.")
+    return "The discretized state is not Markov in this world."
 
 
 def _markov_text(m: Mapping[str, Any]) -> str:

@@ -26,6 +26,8 @@ from btsynth.worlds import ROOT, shown
 MODEL = ROOT / "domains" / "gobot.ppddl"
 MANUAL = ROOT / "domains" / "gobot_manual.xml"
 SESSIONS = "1,3,11,30"
+WORLD_SESSIONS = 300  # bt_study.gobot_loop's defaults (not imported: --help stays light)
+EXPLORE_PHASES = 600
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -37,12 +39,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="tick rate of the simulated clock (default 10)")
     parser.add_argument("--children", type=positive(int), default=30, metavar="K",
                         help="held-out children every tree meets (default 30)")
-    parser.add_argument("--world-sessions", type=positive(int), default=300, metavar="W",
-                        help="sessions of the sample that measures the world's numbers under "
-                             "the study's trees (default 300)")
-    parser.add_argument("--explore-phases", type=positive(int), default=600, metavar="P",
-                        help="phases of the random robot that measures every branch "
-                             "(default 600)")
+    parser.add_argument("--world-sessions", type=positive(int), default=WORLD_SESSIONS,
+                        metavar="W", help="sessions of the sample that measures the world's "
+                        f"numbers under the study's trees (default {WORLD_SESSIONS})")
+    parser.add_argument("--explore-phases", type=positive(int), default=EXPLORE_PHASES,
+                        metavar="P", help="phases of the random robot that measures every "
+                        f"branch (default {EXPLORE_PHASES})")
     parser.add_argument("--prior", type=positive(float), default=1.0, metavar="ALPHA",
                         help="symmetric Dirichlet prior of fit (default 1)")
     parser.add_argument("--domain", type=Path, default=MODEL, metavar="DOMAIN",

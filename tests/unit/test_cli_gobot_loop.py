@@ -118,3 +118,11 @@ def test_the_committed_run_is_reproduced(tmp_path: Path) -> None:
     assert committed == sorted(p.name for p in tmp_path.iterdir())
     for name in committed:
         assert (tmp_path / name).read_bytes() == (DOCS / name).read_bytes(), name
+
+
+def test_the_command_defaults_are_the_studys() -> None:
+    from bt_study import gobot_loop
+    from btsynth.studies import gobot_loop as face
+    assert (face.WORLD_SESSIONS, face.EXPLORE_PHASES) == (gobot_loop.WORLD_SESSIONS,
+                                                        gobot_loop.EXPLORE_PHASES)
+    assert face.SESSIONS == ",".join(map(str, gobot_loop.SESSIONS))
