@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import bisect
 import difflib
+import os
 import re
 from collections.abc import Iterable
 from dataclasses import replace
@@ -109,7 +110,25 @@ def _uniform(e: Effect) -> Effect:
 def _parser() -> Lark:
     grammar = files("ppddl").joinpath("grammar.lark").read_text(encoding="utf-8")
     return Lark(grammar, parser="lalr", lexer="contextual", transformer=_ToAst(),
-                maybe_placeholders=False)
+                maybe_placeholders=False, cache=_grammar_cache())
+
+
+def _grammar_cache() -> str | bool:
+    """Where Lark keeps the analysed grammar between runs (65 ms of every command's start):
+    the user's cache folder, never a shared temporary one (the file is a pickle).  Lark
+    checks the grammar's hash on loading and rebuilds when it changed or the file is
+    unreadable; without a writable folder, no cache."""
+    import lark
+
+    home = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    folder = os.path.join(home, "btsynth")
+    try:
+        os.makedirs(folder, mode=0o700, exist_ok=True)
+    except OSError:
+        return False
+    if not os.access(folder, os.W_OK):
+        return False
+    return os.path.join(folder, f"ppddl-grammar-lark-{lark.__version__}.cache")
 
 
 # ---------------------------------------------------------------- transformer
