@@ -4,7 +4,7 @@ PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 
-.PHONY: demo test install bench clean
+.PHONY: demo test reproduce install bench clean
 
 $(BIN)/btsynth: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -22,7 +22,10 @@ demo: install
 	$(BIN)/btsynth simulate out/gobot.xml --mock gobot --duration 8 --seed 1 --svg out/gobot_run.svg
 
 test: install
-	$(BIN)/python -m pytest -q -n auto
+	$(BIN)/python -m pytest -q -n auto -m "not reproduce"
+
+reproduce: install
+	$(BIN)/python -m pytest -q -m reproduce
 
 bench: install
 	$(BIN)/python bench/parse_corpus.py

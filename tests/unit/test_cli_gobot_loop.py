@@ -107,8 +107,10 @@ def test_the_loop_is_listed(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.reproduce
 def test_the_committed_run_is_reproduced(tmp_path: Path) -> None:
-    """docs/gobot_loop is what the command in bench/RESULTS.md writes (minutes of work)."""
+    """docs/gobot_loop is what the command in bench/RESULTS.md writes (4-6 minutes: `make
+    reproduce`, not `make test`)."""
     text = COMMITTED.read_text()
     found = re.search(r"btsynth study gobot-loop ([^\n`]*) --out docs/gobot_loop", text)
     assert found, "bench/RESULTS.md names the command that wrote docs/gobot_loop"
