@@ -251,7 +251,7 @@ def report(results: Mapping[str, Any]) -> str:
              "## The numbers\n", _numbers_table(results), _branch_table(results),
              "## The trees\n", _trees_table(results),
              "## Held out\n", _held_table(results),
-             "## The world is not Markov in the model's state\n", _markov_table(results)]
+             "## Is the model's state Markov in this world?\n", _markov_table(results)]
     return "\n".join(p.rstrip("\n") + "\n" for p in parts)
 
 
