@@ -81,7 +81,7 @@ def synthesize(mdp: MDP, solution: Solution, ties: bool = True, reorder: bool = 
     started = time.perf_counter()
     search = _Search(mdp, solution, ties, budget, terminal, progress)
     order, children = search.best_order(reorder)
-    tree = to_tree(mdp, children, tree_id, reactive)
+    tree = to_tree(mdp, children, tree_id, reactive, search.complements)
     searched = time.perf_counter()
     chosen = verify(tree, mdp, solution, stop=terminal is Terminal.NO_ACTION)
     ties_used = tuple(s for s, a in enumerate(chosen)
@@ -125,6 +125,7 @@ class _Search:
         for k, options in enumerate(self.allowed):
             self.may[k, [self.column[a] for a in options if a in self.column]] = True
         self.lists: dict[bytes, frozenset[int]] = {}  # a mask's states, built once
+        self.complements = Complements(mdp.states, self.n)
 
     def _drop_irrelevant(self) -> None:
         """Merge each state with its twin across a variable the policy ignores.
@@ -175,7 +176,7 @@ class _Search:
                 continue  # nothing needs this action now; its optional states wait
             cover = self.minimize(self._states(on), self._states(off))
             children.append(Child(a, cover))
-            cost += _child_nodes(cover, a)
+            cost += _child_nodes(cover, a, self.complements)
             remaining = off | (remaining & here & elsewhere & ~self._covered(cover))
         if remaining.any():
             return None
@@ -254,7 +255,8 @@ class _Search:
                 else:
                     off = frozenset().union(*(states_of[j] for j in range(k)
                                               if not after >> j & 1))
-                    nodes = _child_nodes(self.minimize(states_of[i], off), actions[i])
+                    nodes = _child_nodes(self.minimize(states_of[i], off), actions[i],
+                                         self.complements)
                 entry = (cost + nodes, order + (actions[i],))
                 if after not in best or entry < best[after]:
                     best[after] = entry
@@ -293,18 +295,82 @@ class _Search:
 # ---------------------------------------------------------------- the tree
 
 
-def _child_nodes(cover: tuple[Cube, ...], action: int) -> int:
+class Complements:
+    """Sets of atoms of which one holds exactly where none of another set does, over the
+    state space: the groups of values a PPDDL model writes as several atoms (`(last sd)`,
+    `(prompted happy)`, … of which exactly one holds).  A cube cover speaks in single
+    atoms, so "any of seven values" is a Fallback of seven conditions and "neither of two"
+    two Inverters; over the states of the model "NOT (either of the other two)" and "the
+    third value" mean the same, in fewer nodes.  The tree is verified in every state after
+    the rewrite, as before it (outside the state space the tree was already free: DESIGN
+    §6's don't-cares)."""
+
+    LIMIT = 20_000_000
+    """States × atoms above which no complement is looked for (the table would not fit)."""
+
+    def __init__(self, states: Sequence[int], n: int) -> None:
+        self.memo: dict[frozenset[int], tuple[int, ...] | None] = {}
+        self.bits: np.ndarray | None = None
+        if not states or not n or len(states) * n > self.LIMIT:
+            return
+        rows = packed.pack(states, max(1, (n + 63) // 64))
+        columns = []
+        for w in range(rows.shape[1]):
+            width = min(64, n - 64 * w)
+            shifts = np.arange(width, dtype=np.uint64)
+            columns.append((rows[:, w:w + 1] >> shifts) & np.uint64(1) == 1)
+        self.bits = np.ascontiguousarray(np.hstack(columns))
+
+    def of(self, atoms: frozenset[int]) -> tuple[int, ...] | None:
+        """Atoms C, none of `atoms`, such that in every state some atom of `atoms` holds
+        exactly when no atom of C does; greedily few (the atom that settles most states
+        first, the lowest on a tie); None when there are none."""
+        if atoms in self.memo:
+            return self.memo[atoms]
+        found: tuple[int, ...] | None = None
+        if self.bits is not None:
+            some = self.bits[:, sorted(atoms)].any(axis=1)
+            left = ~some
+            clash = (self.bits & some[:, None]).any(axis=0)
+            candidates = [a for a in range(self.bits.shape[1])
+                          if a not in atoms and not clash[a]]
+            chosen: list[int] = []
+            while left.any() and candidates:
+                gains = self.bits[left][:, candidates].sum(axis=0)
+                k = int(np.argmax(gains))  # the first of the best: the lowest atom
+                if gains[k] == 0:
+                    break
+                chosen.append(candidates.pop(k))
+                left &= ~self.bits[:, chosen[-1]]
+            if chosen and not left.any():
+                found = tuple(sorted(chosen))
+        self.memo[atoms] = found
+        return found
+
+
+def _some_nodes(count: int) -> int:
+    """Nodes of "some of `count` atoms": the condition, or a Fallback of them."""
+    return 1 if count == 1 else 1 + count
+
+
+def _child_nodes(cover: tuple[Cube, ...], action: int,
+                 complements: Complements | None = None) -> int:
     placeholder = Node("c", "Condition")
     node = None if action == STOP else Node("a", "Action")
-    return sum(1 for _ in _child(cover, node, lambda v: placeholder).walk())
+    return sum(1 for _ in _child(cover, node, lambda v: placeholder,
+                                 complements=complements).walk())
 
 
 def to_tree(mdp: MDP, children: Sequence[Child], tree_id: str = "MainTree",
-            reactive: bool = False) -> Tree:
+            reactive: bool = False, complements: Complements | None = None) -> Tree:
     """The root Fallback over the children, with BT.CPP model IDs and PPDDL names; with
     `reactive`, the root and the Sequences that end in an action are the Reactive kinds
-    (the Fallbacks and Sequences of conditions alone behave alike either way)."""
+    (the Fallbacks and Sequences of conditions alone behave alike either way).  Groups of
+    values are written the shorter way where `complements` (by default those of the
+    model's states) allows."""
     g = mdp.grounding
+    if complements is None:
+        complements = Complements(mdp.states, len(g.atoms))
     taken: dict[str, str] = {}
     atoms = ["(" + " ".join(a) + ")" for a in g.atoms]
     conditions = {v: leaf("Condition", model_id(text, taken), text)
@@ -312,7 +378,7 @@ def to_tree(mdp: MDP, children: Sequence[Child], tree_id: str = "MainTree",
     actions = {a.text: leaf("Action", model_id(a.text, taken), a.text) for a in g.actions}
     sequence = "ReactiveSequence" if reactive else "Sequence"
     nodes = [_child(c.cover, None if c.action == STOP else actions[g.actions[c.action].text],
-                    conditions.__getitem__, sequence) for c in children]
+                    conditions.__getitem__, sequence, complements) for c in children]
     if not nodes:  # the policy acts nowhere: a valid tree that does nothing
         nodes = [leaf("Action", "AlwaysFailure", "")]
     root = control("ReactiveFallback" if reactive else "Fallback", *nodes)
@@ -322,13 +388,20 @@ def to_tree(mdp: MDP, children: Sequence[Child], tree_id: str = "MainTree",
 
 
 def _child(cover: tuple[Cube, ...], action: Node | None, condition: Callable[[int], Node],
-           sequence: str = "Sequence") -> Node:
+           sequence: str = "Sequence", complements: Complements | None = None) -> Node:
     """One child of the root: conditions, then the action (none for `STOP`); common
-    literals factored.  A lone condition needs no Sequence around it."""
+    literals factored.  A lone condition needs no Sequence around it.  With `complements`,
+    the head's negative literals ("neither a nor b") become "some of C", and alternatives
+    that are single positive literals ("any of X") become "NOT (some of C)", where C is
+    their complement over the state space and that is smaller."""
 
     def literal(variable: int, positive: bool) -> Node:
         node = condition(variable)
         return node if positive else control("Inverter", node)
+
+    def some(atoms: Sequence[int]) -> Node:
+        nodes = [condition(v) for v in atoms]
+        return nodes[0] if len(nodes) == 1 else control("Fallback", *nodes)
 
     tail = [] if action is None else [action]
     if cover == (TRUE,):
@@ -336,12 +409,27 @@ def _child(cover: tuple[Cube, ...], action: Node | None, condition: Callable[[in
     literal_sets = [set(c.literals()) for c in cover]
     common = sorted(set.intersection(*literal_sets))
     head = [literal(v, p) for v, p in common]
+    negatives = [v for v, p in common if not p]
+    if complements is not None and len(negatives) >= 2:
+        other = complements.of(frozenset(negatives))
+        if other is not None and _some_nodes(len(other)) < 2 * len(negatives):
+            first = common.index((negatives[0], False))
+            head = [literal(v, p) for v, p in common[:first] if p] + [some(other)] + \
+                [literal(v, p) for v, p in common[first:] if p]
     if len(cover) > 1:
-        options = []
-        for literals in literal_sets:
-            rest = [literal(v, p) for v, p in sorted(literals - set(common))]
-            options.append(rest[0] if len(rest) == 1 else control("Sequence", *rest))
-        head.append(control("Fallback", *options))
+        rests = [sorted(literals - set(common)) for literals in literal_sets]
+        other = None
+        if complements is not None and all(len(r) == 1 and r[0][1] for r in rests):
+            other = complements.of(frozenset(r[0][0] for r in rests))
+            if other is not None and 1 + _some_nodes(len(other)) >= 1 + len(rests):
+                other = None
+        if other is not None:
+            head.append(control("Inverter", some(other)))
+        else:
+            options = [literal(*rest[0]) if len(rest) == 1
+                       else control("Sequence", *(literal(v, p) for v, p in rest))
+                       for rest in rests]
+            head.append(control("Fallback", *options))
     parts = head + tail
     return parts[0] if len(parts) == 1 else control(sequence, *parts)
 

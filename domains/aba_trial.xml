@@ -3,21 +3,13 @@
   <BehaviorTree ID="AbaTrial">
     <Fallback>
       <Sequence>
+        <Response_Correct name="(response correct)" />
         <Inverter>
-          <Response_Incorrect name="(response incorrect)" />
+          <Fallback>
+            <Last_Start name="(last start)" />
+            <Last_Praise name="(last praise)" />
+          </Fallback>
         </Inverter>
-        <Inverter>
-          <Response_Silent name="(response silent)" />
-        </Inverter>
-        <Fallback>
-          <Last_Sd name="(last sd)" />
-          <Prompted_Happy name="(prompted happy)" />
-          <Prompted_Surprised name="(prompted surprised)" />
-          <Prompted_Tired name="(prompted tired)" />
-          <Prompted_Sad name="(prompted sad)" />
-          <Prompted_Scared name="(prompted scared)" />
-          <Prompted_Angry name="(prompted angry)" />
-        </Fallback>
         <Praise name="(praise)" />
       </Sequence>
       <Sequence>
@@ -25,15 +17,12 @@
         <Inverter>
           <Prompts_K3 name="(prompts k3)" />
         </Inverter>
-        <Fallback>
-          <Last_Sd name="(last sd)" />
-          <Prompted_Happy name="(prompted happy)" />
-          <Prompted_Surprised name="(prompted surprised)" />
-          <Prompted_Tired name="(prompted tired)" />
-          <Prompted_Sad name="(prompted sad)" />
-          <Prompted_Scared name="(prompted scared)" />
-          <Prompted_Angry name="(prompted angry)" />
-        </Fallback>
+        <Inverter>
+          <Fallback>
+            <Last_Start name="(last start)" />
+            <Last_Praise name="(last praise)" />
+          </Fallback>
+        </Inverter>
         <Prompt_Surprised name="(prompt surprised)" />
       </Sequence>
       <Sequence>
@@ -41,15 +30,12 @@
         <Inverter>
           <Prompts_K3 name="(prompts k3)" />
         </Inverter>
-        <Fallback>
-          <Last_Sd name="(last sd)" />
-          <Prompted_Happy name="(prompted happy)" />
-          <Prompted_Surprised name="(prompted surprised)" />
-          <Prompted_Tired name="(prompted tired)" />
-          <Prompted_Sad name="(prompted sad)" />
-          <Prompted_Scared name="(prompted scared)" />
-          <Prompted_Angry name="(prompted angry)" />
-        </Fallback>
+        <Inverter>
+          <Fallback>
+            <Last_Start name="(last start)" />
+            <Last_Praise name="(last praise)" />
+          </Fallback>
+        </Inverter>
         <Prompt_Tired name="(prompt tired)" />
       </Sequence>
       <Sequence>
@@ -57,15 +43,12 @@
         <Inverter>
           <Prompts_K3 name="(prompts k3)" />
         </Inverter>
-        <Fallback>
-          <Last_Sd name="(last sd)" />
-          <Prompted_Happy name="(prompted happy)" />
-          <Prompted_Surprised name="(prompted surprised)" />
-          <Prompted_Tired name="(prompted tired)" />
-          <Prompted_Sad name="(prompted sad)" />
-          <Prompted_Scared name="(prompted scared)" />
-          <Prompted_Angry name="(prompted angry)" />
-        </Fallback>
+        <Inverter>
+          <Fallback>
+            <Last_Start name="(last start)" />
+            <Last_Praise name="(last praise)" />
+          </Fallback>
+        </Inverter>
         <Prompt_Sad name="(prompt sad)" />
       </Sequence>
       <Sequence>
@@ -73,15 +56,12 @@
         <Inverter>
           <Prompts_K3 name="(prompts k3)" />
         </Inverter>
-        <Fallback>
-          <Last_Sd name="(last sd)" />
-          <Prompted_Happy name="(prompted happy)" />
-          <Prompted_Surprised name="(prompted surprised)" />
-          <Prompted_Tired name="(prompted tired)" />
-          <Prompted_Sad name="(prompted sad)" />
-          <Prompted_Scared name="(prompted scared)" />
-          <Prompted_Angry name="(prompted angry)" />
-        </Fallback>
+        <Inverter>
+          <Fallback>
+            <Last_Start name="(last start)" />
+            <Last_Praise name="(last praise)" />
+          </Fallback>
+        </Inverter>
         <Prompt_Scared name="(prompt scared)" />
       </Sequence>
       <Sequence>
@@ -89,30 +69,24 @@
         <Inverter>
           <Prompts_K3 name="(prompts k3)" />
         </Inverter>
-        <Fallback>
-          <Last_Sd name="(last sd)" />
-          <Prompted_Happy name="(prompted happy)" />
-          <Prompted_Surprised name="(prompted surprised)" />
-          <Prompted_Tired name="(prompted tired)" />
-          <Prompted_Sad name="(prompted sad)" />
-          <Prompted_Scared name="(prompted scared)" />
-          <Prompted_Angry name="(prompted angry)" />
-        </Fallback>
+        <Inverter>
+          <Fallback>
+            <Last_Start name="(last start)" />
+            <Last_Praise name="(last praise)" />
+          </Fallback>
+        </Inverter>
         <Prompt_Angry name="(prompt angry)" />
       </Sequence>
       <Sequence>
         <Inverter>
           <Prompts_K3 name="(prompts k3)" />
         </Inverter>
-        <Fallback>
-          <Last_Sd name="(last sd)" />
-          <Prompted_Happy name="(prompted happy)" />
-          <Prompted_Surprised name="(prompted surprised)" />
-          <Prompted_Tired name="(prompted tired)" />
-          <Prompted_Sad name="(prompted sad)" />
-          <Prompted_Scared name="(prompted scared)" />
-          <Prompted_Angry name="(prompted angry)" />
-        </Fallback>
+        <Inverter>
+          <Fallback>
+            <Last_Start name="(last start)" />
+            <Last_Praise name="(last praise)" />
+          </Fallback>
+        </Inverter>
         <Prompt_Happy name="(prompt happy)" />
       </Sequence>
       <Trial_T9 name="(trial t9)" />
@@ -120,7 +94,8 @@
     </Fallback>
   </BehaviorTree>
   <TreeNodesModel>
-    <Condition ID="Last_Sd" />
+    <Condition ID="Last_Praise" />
+    <Condition ID="Last_Start" />
     <Action ID="Praise" />
     <Action ID="Prompt_Angry" />
     <Action ID="Prompt_Happy" />
@@ -128,15 +103,8 @@
     <Action ID="Prompt_Scared" />
     <Action ID="Prompt_Surprised" />
     <Action ID="Prompt_Tired" />
-    <Condition ID="Prompted_Angry" />
-    <Condition ID="Prompted_Happy" />
-    <Condition ID="Prompted_Sad" />
-    <Condition ID="Prompted_Scared" />
-    <Condition ID="Prompted_Surprised" />
-    <Condition ID="Prompted_Tired" />
     <Condition ID="Prompts_K3" />
-    <Condition ID="Response_Incorrect" />
-    <Condition ID="Response_Silent" />
+    <Condition ID="Response_Correct" />
     <Action ID="Sd" />
     <Condition ID="Target_Angry" />
     <Condition ID="Target_Sad" />

@@ -200,8 +200,12 @@ def test_the_report_says_what_happens(results: dict[str, Any], tiny: LoopRun) ->
     text = files(tiny)["report.md"].decode()
     assert text.startswith("# Closing GoBot's loop: fit, recompile, held out (seed 3)")
     for part in ("## What happens", "## Why", "## What it depends on", "## Held out",
-                 "locomotion toward the robot, not proximity", "not Markov"):
+                 "locomotion toward the robot, not proximity", "## Is the model's state Markov"):
         assert part in text, part
+    m = tiny.results["markov"]
+    said = ("the samples cannot tell" if not m["compared"] else
+            "looked Markov" if not m["different"] else "is not Markov in this world")
+    assert said in text, said
     assert "does not make the tree better" in text or "makes the tree better" in text
 
 
