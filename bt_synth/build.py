@@ -68,7 +68,8 @@ class Synthesis:
 def synthesize(mdp: MDP, solution: Solution, ties: bool = True, reorder: bool = True,
                tree_id: str = "MainTree", budget: int = MAX_ORDERS,
                reactive: bool = False, terminal: Terminal = Terminal.NO_ACTION,
-               progress: Callable[[int, int], None] | None = None) -> Synthesis:
+               progress: Callable[[int, int], None] | None = None,
+               groups: bool = False) -> Synthesis:
     """The smallest tree found that implements an optimal policy of `mdp`; verified.
 
     `budget` bounds the search's work: decision lists evaluated in some order of the root's
@@ -77,9 +78,12 @@ def synthesize(mdp: MDP, solution: Solution, ties: bool = True, reorder: bool = 
     the task is over: nothing (`NO_ACTION`), or whatever is smallest (`DONT_CARE`).
 
     `reactive` builds it of ReactiveFallback / ReactiveSequence, so that conditions are
-    re-checked every tick and a RUNNING action that no longer applies is halted."""
+    re-checked every tick and a RUNNING action that no longer applies is halted.
+
+    `groups` writes groups of values the shorter way (`Complements`): beyond the paper's
+    tree shape (DESIGN §6), so not by default."""
     started = time.perf_counter()
-    search = _Search(mdp, solution, ties, budget, terminal, progress)
+    search = _Search(mdp, solution, ties, budget, terminal, progress, groups)
     order, children = search.best_order(reorder)
     tree = to_tree(mdp, children, tree_id, reactive, search.complements)
     searched = time.perf_counter()
@@ -96,7 +100,8 @@ def synthesize(mdp: MDP, solution: Solution, ties: bool = True, reorder: bool = 
 
 class _Search:
     def __init__(self, mdp: MDP, solution: Solution, ties: bool, budget: int,
-                 terminal: Terminal, progress: Callable[[int, int], None] | None = None) -> None:
+                 terminal: Terminal, progress: Callable[[int, int], None] | None = None,
+                 groups: bool = False) -> None:
         self.n = len(mdp.grounding.atoms)
         self.budget = budget
         self.progress = progress
@@ -125,7 +130,7 @@ class _Search:
         for k, options in enumerate(self.allowed):
             self.may[k, [self.column[a] for a in options if a in self.column]] = True
         self.lists: dict[bytes, frozenset[int]] = {}  # a mask's states, built once
-        self.complements = Complements(mdp.states, self.n)
+        self.complements = Complements(mdp.states, self.n) if groups else None
 
     def _drop_irrelevant(self) -> None:
         """Merge each state with its twin across a variable the policy ignores.
@@ -365,12 +370,9 @@ def to_tree(mdp: MDP, children: Sequence[Child], tree_id: str = "MainTree",
             reactive: bool = False, complements: Complements | None = None) -> Tree:
     """The root Fallback over the children, with BT.CPP model IDs and PPDDL names; with
     `reactive`, the root and the Sequences that end in an action are the Reactive kinds
-    (the Fallbacks and Sequences of conditions alone behave alike either way).  Groups of
-    values are written the shorter way where `complements` (by default those of the
-    model's states) allows."""
+    (the Fallbacks and Sequences of conditions alone behave alike either way).  With
+    `complements`, groups of values are written the shorter way where that is smaller."""
     g = mdp.grounding
-    if complements is None:
-        complements = Complements(mdp.states, len(g.atoms))
     taken: dict[str, str] = {}
     atoms = ["(" + " ".join(a) + ")" for a in g.atoms]
     conditions = {v: leaf("Condition", model_id(text, taken), text)

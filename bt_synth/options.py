@@ -107,4 +107,5 @@ class Options:
     reorder: bool = True  # search the order of the root's children
     orders: int = MAX_ORDERS  # the search's budget
     reactive: bool = False  # ReactiveFallback / ReactiveSequence
+    groups: bool = False  # write groups of values the shorter way (beyond DESIGN §6's shape)
     terminal: Terminal = Terminal.NO_ACTION

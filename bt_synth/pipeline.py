@@ -120,6 +120,7 @@ def run(domain: Domain, problem: Problem | None, options: Options = Options(), *
     synthesis = build.synthesize(built, solution, ties=options.ties, reorder=options.reorder,
                                  tree_id=result.tree_id, budget=options.orders,
                                  reactive=options.reactive, terminal=options.terminal,
+                                 groups=options.groups,
                                  progress=progress.orders if progress else None)
     _done(progress)
     clock.seconds["simplify+tree"] = synthesis.seconds["search"]

@@ -86,5 +86,5 @@ def options_of(args: argparse.Namespace) -> Options:
         solver=Solver(args.solver), epsilon=args.epsilon, max_states=int(args.max_states),
         ties=not getattr(args, "no_ties", False), reorder=not getattr(args, "no_reorder", False),
         orders=int(getattr(args, "orders", MAX_ORDERS)),
-        reactive=getattr(args, "reactive", False),
+        reactive=getattr(args, "reactive", False), groups=getattr(args, "groups", False),
         terminal=Terminal(getattr(args, "terminal", Terminal.NO_ACTION.value)))

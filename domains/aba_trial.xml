@@ -3,13 +3,21 @@
   <BehaviorTree ID="AbaTrial">
     <Fallback>
       <Sequence>
-        <Response_Correct name="(response correct)" />
         <Inverter>
-          <Fallback>
-            <Last_Start name="(last start)" />
-            <Last_Praise name="(last praise)" />
-          </Fallback>
+          <Response_Incorrect name="(response incorrect)" />
         </Inverter>
+        <Inverter>
+          <Response_Silent name="(response silent)" />
+        </Inverter>
+        <Fallback>
+          <Last_Sd name="(last sd)" />
+          <Prompted_Happy name="(prompted happy)" />
+          <Prompted_Surprised name="(prompted surprised)" />
+          <Prompted_Tired name="(prompted tired)" />
+          <Prompted_Sad name="(prompted sad)" />
+          <Prompted_Scared name="(prompted scared)" />
+          <Prompted_Angry name="(prompted angry)" />
+        </Fallback>
         <Praise name="(praise)" />
       </Sequence>
       <Sequence>
@@ -17,12 +25,15 @@
         <Inverter>
           <Prompts_K3 name="(prompts k3)" />
         </Inverter>
-        <Inverter>
-          <Fallback>
-            <Last_Start name="(last start)" />
-            <Last_Praise name="(last praise)" />
-          </Fallback>
-        </Inverter>
+        <Fallback>
+          <Last_Sd name="(last sd)" />
+          <Prompted_Happy name="(prompted happy)" />
+          <Prompted_Surprised name="(prompted surprised)" />
+          <Prompted_Tired name="(prompted tired)" />
+          <Prompted_Sad name="(prompted sad)" />
+          <Prompted_Scared name="(prompted scared)" />
+          <Prompted_Angry name="(prompted angry)" />
+        </Fallback>
         <Prompt_Surprised name="(prompt surprised)" />
       </Sequence>
       <Sequence>
@@ -30,12 +41,15 @@
         <Inverter>
           <Prompts_K3 name="(prompts k3)" />
         </Inverter>
-        <Inverter>
-          <Fallback>
-            <Last_Start name="(last start)" />
-            <Last_Praise name="(last praise)" />
-          </Fallback>
-        </Inverter>
+        <Fallback>
+          <Last_Sd name="(last sd)" />
+          <Prompted_Happy name="(prompted happy)" />
+          <Prompted_Surprised name="(prompted surprised)" />
+          <Prompted_Tired name="(prompted tired)" />
+          <Prompted_Sad name="(prompted sad)" />
+          <Prompted_Scared name="(prompted scared)" />
+          <Prompted_Angry name="(prompted angry)" />
+        </Fallback>
         <Prompt_Tired name="(prompt tired)" />
       </Sequence>
       <Sequence>
@@ -43,12 +57,15 @@
         <Inverter>
           <Prompts_K3 name="(prompts k3)" />
         </Inverter>
-        <Inverter>
-          <Fallback>
-            <Last_Start name="(last start)" />
-            <Last_Praise name="(last praise)" />
-          </Fallback>
-        </Inverter>
+        <Fallback>
+          <Last_Sd name="(last sd)" />
+          <Prompted_Happy name="(prompted happy)" />
+          <Prompted_Surprised name="(prompted surprised)" />
+          <Prompted_Tired name="(prompted tired)" />
+          <Prompted_Sad name="(prompted sad)" />
+          <Prompted_Scared name="(prompted scared)" />
+          <Prompted_Angry name="(prompted angry)" />
+        </Fallback>
         <Prompt_Sad name="(prompt sad)" />
       </Sequence>
       <Sequence>
@@ -56,12 +73,15 @@
         <Inverter>
           <Prompts_K3 name="(prompts k3)" />
         </Inverter>
-        <Inverter>
-          <Fallback>
-            <Last_Start name="(last start)" />
-            <Last_Praise name="(last praise)" />
-          </Fallback>
-        </Inverter>
+        <Fallback>
+          <Last_Sd name="(last sd)" />
+          <Prompted_Happy name="(prompted happy)" />
+          <Prompted_Surprised name="(prompted surprised)" />
+          <Prompted_Tired name="(prompted tired)" />
+          <Prompted_Sad name="(prompted sad)" />
+          <Prompted_Scared name="(prompted scared)" />
+          <Prompted_Angry name="(prompted angry)" />
+        </Fallback>
         <Prompt_Scared name="(prompt scared)" />
       </Sequence>
       <Sequence>
@@ -69,24 +89,30 @@
         <Inverter>
           <Prompts_K3 name="(prompts k3)" />
         </Inverter>
-        <Inverter>
-          <Fallback>
-            <Last_Start name="(last start)" />
-            <Last_Praise name="(last praise)" />
-          </Fallback>
-        </Inverter>
+        <Fallback>
+          <Last_Sd name="(last sd)" />
+          <Prompted_Happy name="(prompted happy)" />
+          <Prompted_Surprised name="(prompted surprised)" />
+          <Prompted_Tired name="(prompted tired)" />
+          <Prompted_Sad name="(prompted sad)" />
+          <Prompted_Scared name="(prompted scared)" />
+          <Prompted_Angry name="(prompted angry)" />
+        </Fallback>
         <Prompt_Angry name="(prompt angry)" />
       </Sequence>
       <Sequence>
         <Inverter>
           <Prompts_K3 name="(prompts k3)" />
         </Inverter>
-        <Inverter>
-          <Fallback>
-            <Last_Start name="(last start)" />
-            <Last_Praise name="(last praise)" />
-          </Fallback>
-        </Inverter>
+        <Fallback>
+          <Last_Sd name="(last sd)" />
+          <Prompted_Happy name="(prompted happy)" />
+          <Prompted_Surprised name="(prompted surprised)" />
+          <Prompted_Tired name="(prompted tired)" />
+          <Prompted_Sad name="(prompted sad)" />
+          <Prompted_Scared name="(prompted scared)" />
+          <Prompted_Angry name="(prompted angry)" />
+        </Fallback>
         <Prompt_Happy name="(prompt happy)" />
       </Sequence>
       <Trial_T9 name="(trial t9)" />
@@ -94,8 +120,7 @@
     </Fallback>
   </BehaviorTree>
   <TreeNodesModel>
-    <Condition ID="Last_Praise" />
-    <Condition ID="Last_Start" />
+    <Condition ID="Last_Sd" />
     <Action ID="Praise" />
     <Action ID="Prompt_Angry" />
     <Action ID="Prompt_Happy" />
@@ -103,8 +128,15 @@
     <Action ID="Prompt_Scared" />
     <Action ID="Prompt_Surprised" />
     <Action ID="Prompt_Tired" />
+    <Condition ID="Prompted_Angry" />
+    <Condition ID="Prompted_Happy" />
+    <Condition ID="Prompted_Sad" />
+    <Condition ID="Prompted_Scared" />
+    <Condition ID="Prompted_Surprised" />
+    <Condition ID="Prompted_Tired" />
     <Condition ID="Prompts_K3" />
-    <Condition ID="Response_Correct" />
+    <Condition ID="Response_Incorrect" />
+    <Condition ID="Response_Silent" />
     <Action ID="Sd" />
     <Condition ID="Target_Angry" />
     <Condition ID="Target_Sad" />

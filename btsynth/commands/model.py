@@ -78,6 +78,11 @@ def register(commands: Commands) -> None:
                                 help="build of ReactiveFallback / ReactiveSequence: conditions "
                                      "re-checked every tick, a RUNNING action that no longer "
                                      "applies halted")
+    compile_parser.add_argument("--groups", action="store_true",
+                                help="where exactly one of several atoms holds, write 'any of "
+                                     "these values' as NOT the others when shorter (an "
+                                     "Inverter over a Fallback of conditions: beyond the "
+                                     "paper's shape, verified the same)")
     compile_parser.add_argument("--stop-after", choices=("ground", "mdp", "simplify", "tree"),
                                 help="print that stage as canonical text and stop")
     compile_parser.set_defaults(run=compile_)

@@ -3,15 +3,19 @@ other two)", "neither a nor b" as "c" (`bt_synth.build.Complements` and `_child`
 
 from __future__ import annotations
 
-from pathlib import Path
-
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bt_runtime.spec import Node
-from bt_synth.build import Complements, _child
+from bt_synth import pipeline
+from bt_synth.build import Complements, _child, synthesize, verify
+from bt_synth.options import Options
 from bt_synth.simplify import Cube
-from compiled import ROOT
+from compiled import ROOT, compile_text
+from ppddl.ast import Domain, Problem
+from ppddl.parser import parse
+from test_build import random_domain
 
 # Three atoms of one exactly-one group (0, 1, 2) and a free one (3).
 GROUP = [1 << v for v in range(3)]
@@ -72,12 +76,39 @@ def test_negatives_of_one_group_become_the_remaining_value() -> None:
     assert [n.name for n in short.children] == ["(a2)", "(a3)", "(go)"]
 
 
+@settings(max_examples=40, deadline=None)
+@given(random_domain())
+def test_random_domains_compile_to_verified_trees_with_groups(text: str) -> None:
+    compiled = compile_text("random", text)
+    grouped = synthesize(compiled.mdp, compiled.solution, groups=True)
+    assert grouped.nodes <= compiled.synthesis.nodes
+    chosen = verify(grouped.tree, compiled.mdp, compiled.solution)
+    for s in range(compiled.mdp.n_states):
+        if not compiled.mdp.dead_end[s] and compiled.solution.policy[s] >= 0:
+            assert chosen[s] in compiled.solution.optimal[s]
+
+
+@pytest.mark.slow
 def test_the_aba_tree_reads_the_behaviour_group_as_two_values() -> None:
     """The bundled ABA trial's `(last …)`/`(prompted …)` group: "any of the SD and the six
-    prompts" is written as "NOT (start or praise)" (94 nodes before, 63 with it)."""
-    from bt_runtime.spec import from_xml
-    tree = from_xml((ROOT / "domains" / "aba_trial.xml").read_text(encoding="utf-8"),
-                    str(Path("domains/aba_trial.xml")))
-    assert tree.counts()["total"] <= 63
-    names = [n.name for n in tree.root.walk() if n.kind == "Condition"]
+    prompts" is written as "NOT (start or praise)" with `groups` (94 nodes without)."""
+    definitions = parse((ROOT / "domains" / "aba_trial.ppddl").read_text(encoding="utf-8"))
+    domain = next(d for d in definitions if isinstance(d, Domain))
+    problem = next((d for d in definitions if isinstance(d, Problem)), None)
+    plain = pipeline.run(domain, problem, Options(discount=1.0))
+    grouped = pipeline.run(domain, problem, Options(discount=1.0, groups=True))
+    assert plain.synthesis is not None and grouped.synthesis is not None
+    assert grouped.synthesis.nodes <= 63 < plain.synthesis.nodes
+    assert plain.mdp is not None and plain.solution is not None
+    picks = verify(grouped.synthesis.tree, plain.mdp, plain.solution)
+    assert picks == verify(plain.synthesis.tree, plain.mdp, plain.solution)
+    names = [n.name for n in grouped.synthesis.tree.root.walk() if n.kind == "Condition"]
     assert "(last start)" in names and "(prompted happy)" not in names
+
+    def inverted_fallbacks(tree: object) -> int:
+        return sum(1 for n in tree.root.walk()  # type: ignore[attr-defined]
+                   if n.tag == "Inverter" and n.children[0].tag == "Fallback")
+
+    # DESIGN §6's shape by default: negative literals under an Inverter, nothing more
+    assert inverted_fallbacks(plain.synthesis.tree) == 0
+    assert inverted_fallbacks(grouped.synthesis.tree) > 0
