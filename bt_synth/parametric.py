@@ -39,6 +39,8 @@ GRID = (1e-9, 1e-7, 1e-5, 1e-3, 1e-2, *(k / 48 for k in range(1, 49)))
 of the way from the written value to the end of its range; the first points catch a tie
 that breaks as soon as the number moves."""
 NOISE = 1e-12
+LEVELS_FROM = 200
+"""States of D from which an acyclic system is solved by substitution (`Levels`)."""
 """Advantages below this (times max(1, |V|)) are rounding: not a crossing."""
 
 
@@ -159,6 +161,85 @@ class Parametric:
     entry_col: np.ndarray
     d_local: np.ndarray  # (S,) the D-local index of a state of D, −1 elsewhere
     cache: dict[float, np.ndarray] = field(default_factory=dict)
+    levels: Levels | None | bool = False  # False: not yet looked at; None: D has a cycle
+    single: np.ndarray | None | bool = False  # per entry the one category it takes (C: none)
+
+
+class Levels:
+    """The D system solved by substitution, where π's graph on D has no cycle.
+
+    In an episodic model (a trial that moves on, a counter that only rises) V_D of a state
+    depends only on states after it: in the order of `depth` (the longest path to a state
+    that depends on none) the system is triangular, and each depth is one vectorized step,
+    V = (r + γ Σ P V) / (1 − γ P_ss), with the values of the depths below already known.
+    Exact to rounding like the direct solve, and several times faster than SuperLU on the
+    ABA trial (5,832 states of D, ~50 depths)."""
+
+    def __init__(self, n: int, rows: np.ndarray, cols: np.ndarray, values: np.ndarray,
+                 moved_rows: np.ndarray, moved_cols: np.ndarray, depth: np.ndarray,
+                 gamma: float) -> None:
+        self.n, self.gamma = n, gamma
+        self.groups = [np.flatnonzero(depth == d) for d in range(int(depth.max()) + 1)]
+        loop = rows == cols
+        self.diagonal = np.ones(n)
+        np.add.at(self.diagonal, rows[loop], -gamma * values[loop])
+        self.fixed = self._by_depth(rows[~loop], cols[~loop], depth)
+        self.fixed_values = [gamma * values[~loop][k] for k in self.fixed[2]]
+        self.moved_loop = moved_rows == moved_cols
+        self.moved = self._by_depth(moved_rows[~self.moved_loop], moved_cols[~self.moved_loop],
+                                    depth)
+        self.moved_loop_rows = moved_rows[self.moved_loop]
+
+    @staticmethod
+    def _by_depth(rows: np.ndarray, cols: np.ndarray, depth: np.ndarray
+                  ) -> tuple[list[np.ndarray], list[np.ndarray], list[np.ndarray]]:
+        """Per depth: the entries' rows, columns and their indices among the given ones."""
+        at = depth[rows]
+        order = np.argsort(at, kind="stable")
+        bounds = np.searchsorted(at[order], np.arange(int(depth.max()) + 2))
+        pick = [order[bounds[d]:bounds[d + 1]] for d in range(len(bounds) - 1)]
+        return [rows[k] for k in pick], [cols[k] for k in pick], pick
+
+    def solve(self, moved_values: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        diagonal = self.diagonal.copy()
+        np.add.at(diagonal, self.moved_loop_rows,
+                  -self.gamma * moved_values[self.moved_loop])
+        values = self.gamma * moved_values[~self.moved_loop]
+        V = np.zeros(self.n)
+        total = rhs.copy()
+        for d, group in enumerate(self.groups):
+            if d:
+                rows, cols = self.fixed[0][d], self.fixed[1][d]
+                if len(rows):
+                    np.add.at(total, rows, self.fixed_values[d] * V[cols])
+                rows, cols, pick = self.moved[0][d], self.moved[1][d], self.moved[2][d]
+                if len(rows):
+                    np.add.at(total, rows, values[pick] * V[cols])
+            V[group] = total[group] / diagonal[group]
+        return V
+
+
+def _depths(n: int, rows: np.ndarray, cols: np.ndarray) -> np.ndarray | None:
+    """The longest path from each state to one that depends on no other (self-loops do not
+    count); None when the graph has a cycle."""
+    off = rows != cols
+    graph = sp.csr_matrix((np.ones(int(off.sum())), (rows[off], cols[off])), shape=(n, n))
+    graph.sum_duplicates()
+    graph.data[:] = 1.0
+    depth = np.full(n, -1, dtype=np.int64)
+    waiting = np.asarray(graph.sum(axis=1)).ravel()  # successors not yet given a depth
+    done = np.zeros(n, dtype=bool)
+    frontier = np.flatnonzero(waiting == 0)
+    d = 0
+    while frontier.size:
+        depth[frontier] = d
+        done[frontier] = True
+        hit = np.zeros(n)
+        hit[frontier] = 1.0
+        waiting = waiting - graph @ hit  # each state's successors just given a depth
+        frontier = np.flatnonzero((waiting <= 0.5) & ~done)
+        d += 1
+    return depth if done.all() else None
 
 
 class Analysis:
@@ -354,7 +435,16 @@ class Analysis:
         """The number's rows at θ: each distinct entry's probability, each row's reward."""
         param, number = problem.param, problem.number
         q = problem.categories(theta)
-        weights = param.factor * np.prod(q[None, :] ** param.powers, axis=1)
+        if problem.single is False:  # does each outcome take at most one of the node's choices?
+            counts = param.powers
+            simple = counts.size == 0 or (np.isin(counts, (0.0, 1.0)).all()
+                                          and (counts.sum(axis=1) <= 1).all())
+            problem.single = np.where(counts.any(axis=1), counts.argmax(axis=1),
+                                      counts.shape[1]) if simple and counts.shape[1] else None
+        if isinstance(problem.single, np.ndarray):
+            weights = param.factor * np.append(q, 1.0)[problem.single]
+        else:
+            weights = param.factor * np.prod(q[None, :] ** param.powers, axis=1)
         rewards = param.reward + param.uses * number.sign * theta if number.kind == "reward" \
             else param.reward
         entry_p = np.bincount(param.pair, weights=weights, minlength=len(param.entries))
@@ -400,10 +490,14 @@ class Analysis:
             rows = problem.entry_row[to_d]
             values = entry_p[to_d]
             np.add.at(rhs, rows[~inside], self.gamma * values[~inside] * self.V0[cols[~inside]])
-            V[problem.solve_states] = _solve(
-                nd, np.concatenate([problem.system_row, rows[inside]]),
-                np.concatenate([problem.system_col, problem.d_local[cols[inside]]]),
-                np.concatenate([problem.system_val, values[inside]]), self.gamma, rhs)
+            levels = self._levels(problem)
+            if levels is not None:
+                V[problem.solve_states] = levels.solve(values[inside], rhs)
+            else:
+                V[problem.solve_states] = _solve(
+                    nd, np.concatenate([problem.system_row, rows[inside]]),
+                    np.concatenate([problem.system_col, problem.d_local[cols[inside]]]),
+                    np.concatenate([problem.system_val, values[inside]]), self.gamma, rhs)
         n_pairs = len(problem.pair_state)
         PV = problem.pair_base @ V
         R = problem.pair_reward.copy()
@@ -417,6 +511,26 @@ class Analysis:
         if len(problem.cache) < 4096:
             problem.cache[theta] = result
         return result
+
+    def _levels(self, problem: Parametric) -> Levels | None:
+        """The problem's `Levels` (built at its first evaluation), or None where D is small
+        or π's graph on it, the number's entries included, has a cycle."""
+        if problem.levels is False:
+            problem.levels = None
+            nd = len(problem.solve_states)
+            if nd > LEVELS_FROM:
+                to_d = problem.entry_row < nd
+                cols = problem.entry_col[to_d]
+                inside = problem.in_d[cols]
+                moved_rows = problem.entry_row[to_d][inside]
+                moved_cols = problem.d_local[cols[inside]]
+                depth = _depths(nd, np.concatenate([problem.system_row, moved_rows]),
+                                np.concatenate([problem.system_col, moved_cols]))
+                if depth is not None:
+                    problem.levels = Levels(nd, problem.system_row, problem.system_col,
+                                            problem.system_val, moved_rows, moved_cols,
+                                            depth, self.gamma)
+        return problem.levels if isinstance(problem.levels, Levels) else None
 
     # -- rewards: the advantages are affine
 

@@ -8,6 +8,7 @@ import math
 from fractions import Fraction
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import cli
@@ -183,3 +184,77 @@ def test_sensitivity_command_writes_the_json(tmp_path: Path,
     widths = [r["relative_width"] if r["relative_width"] is not None else math.inf
               for r in rows]
     assert widths == sorted(widths)
+
+
+# ---------------------------------------------------------------- episodic systems by depth
+
+
+def _random_dag(seed: int, n: int = 300) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """COO entries of a substochastic P over n states in which state i reaches only
+    states after it (a random order), with self-loops."""
+    rng = np.random.default_rng(seed)
+    order = rng.permutation(n)
+    rows, cols, vals = [], [], []
+    for k in range(n - 1):
+        i = int(order[k])
+        after = order[k + 1:]
+        targets = rng.choice(after, size=min(len(after), int(rng.integers(1, 4))), replace=False)
+        weights = rng.dirichlet(np.ones(len(targets) + 1)) * 0.95
+        rows += [i] * (len(targets) + 1)
+        cols += [i, *map(int, targets)]
+        vals += list(weights)
+    return np.array(rows), np.array(cols), np.array(vals)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_an_acyclic_system_solved_by_depth_equals_the_direct_solve(seed: int) -> None:
+    from bt_synth.parametric import Levels, _depths, _solve
+    rows, cols, vals = _random_dag(seed)
+    n, gamma = 300, 1.0
+    moved = np.random.default_rng(seed + 100).random(len(rows)) < 0.2  # the number's entries
+    depth = _depths(n, rows, cols)
+    assert depth is not None
+    levels = Levels(n, rows[~moved], cols[~moved], vals[~moved], rows[moved], cols[moved],
+                    depth, gamma)
+    rhs = np.random.default_rng(seed + 200).normal(size=n)
+    for scale in (1.0, 0.5, 0.0):  # the number's entries as the number moves
+        moved_vals = vals[moved] * scale
+        direct = _solve(n, np.concatenate([rows[~moved], rows[moved]]),
+                        np.concatenate([cols[~moved], cols[moved]]),
+                        np.concatenate([vals[~moved], moved_vals]), gamma, rhs)
+        assert np.allclose(levels.solve(moved_vals, rhs), direct, rtol=1e-12, atol=1e-12)
+
+
+def test_a_cycle_has_no_depths() -> None:
+    from bt_synth.parametric import _depths
+    rows, cols, _ = _random_dag(0, 50)
+    assert _depths(50, rows, cols) is not None
+    back = (np.array([int(cols[1])]), np.array([int(rows[1])]))  # an edge back closes a cycle
+    assert _depths(50, np.concatenate([rows, back[0]]), np.concatenate([cols, back[1]])) is None
+
+
+@pytest.mark.slow
+def test_the_aba_trial_by_depth_is_the_direct_solve_and_holds_through_solve(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """The bundled ABA trial (episodic, `--discount 1`): its systems are solved by depth; a
+    sample of numbers gets the same interval as with the direct solve, and each end found
+    holds when the moved model is solved afresh."""
+    import bt_synth.parametric as parametric
+    run, texts = solved(ROOT / "domains" / "aba_trial.ppddl", Options(discount=1.0))
+    picked = {(119, 9), (120, 33), (148, 44), (171, 73)}
+
+    def only(n: Number) -> bool:
+        return (n.line, n.col) in picked
+
+    fast = sensitivity.sensitivity(run, texts, only=only)
+    monkeypatch.setattr(parametric, "LEVELS_FROM", 10 ** 9)
+    direct = sensitivity.sensitivity(run, texts, only=only)
+    assert len(fast.intervals) == len(picked)
+    for a, b in zip(fast.intervals, direct.intervals):
+        assert a.number.where == b.number.where
+        for x, y in ((a.lower, b.lower), (a.upper, b.upper)):
+            assert (x is None) == (y is None)
+            if x is not None and y is not None:
+                assert x == pytest.approx(y, abs=1e-9)
+        assert (a.at_lower, a.at_upper) == (b.at_lower, b.at_upper)
+        assert sensitivity.check(run, a), a.number.where
