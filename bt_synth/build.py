@@ -334,7 +334,7 @@ class Complements:
             return self.memo[atoms]
         found: tuple[int, ...] | None = None
         if self.bits is not None:
-            some = self.bits[:, sorted(atoms)].any(axis=1)
+            some = np.asarray(self.bits[:, sorted(atoms)].any(axis=1), dtype=bool)
             left = ~some
             clash = (self.bits & some[:, None]).any(axis=0)
             candidates = [a for a in range(self.bits.shape[1])

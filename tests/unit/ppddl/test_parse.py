@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from fractions import Fraction
+from pathlib import Path
 
 import pytest
 
@@ -279,3 +280,15 @@ def test_errors_are_located(text: str, line: int, column: int) -> None:
     assert caught.value.span is not None
     assert (caught.value.span.line, caught.value.span.column) == (line, column)
     assert str(caught.value).startswith(f"x.ppddl:{line}:{column}: error: ")
+
+
+def test_the_grammar_cache_lives_in_the_users_cache_folder_or_nowhere(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from ppddl.parser import _grammar_cache
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    where = _grammar_cache()
+    assert isinstance(where, str) and where.startswith(str(tmp_path / "cache" / "btsynth"))
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(blocker))
+    assert _grammar_cache() is False  # no cache, and no error
