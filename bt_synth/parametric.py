@@ -130,6 +130,23 @@ class Rows:
     entries: np.ndarray
 
 
+@dataclass(frozen=True)
+class OutcomeTable:
+    """The labelled outcomes of all rows as arrays: per outcome its row and successor; per
+    branch choice its outcome, node, category and probability; per gain its outcome, number
+    and amount (each in the order the outcome lists them)."""
+
+    row: np.ndarray
+    target: np.ndarray
+    choice_outcome: np.ndarray
+    choice_node: np.ndarray
+    choice_category: np.ndarray
+    choice_value: np.ndarray
+    gain_outcome: np.ndarray
+    gain_number: np.ndarray
+    gain_amount: np.ndarray
+
+
 @dataclass
 class Parametric:
     """What one number's evaluations share.
@@ -254,6 +271,7 @@ class Analysis:
         self.R = mdp.R.reshape(-1)
         self.notes: list[str] = []
         self._coo: sp.coo_matrix | None = None
+        self._table: OutcomeTable | None = None
         self.index = {s: i for i, s in enumerate(mdp.states)}
         goal = mdp.grounding.goal_reward if mdp.grounding.terminal_goal else 0.0
         self.goal_reward = goal
@@ -335,42 +353,78 @@ class Analysis:
         return self.of_node.get(number.node, [])
 
     def _param(self, number: Number, rows: list[int]) -> Rows:
+        """The number's rows, from the table of every labelled outcome (`_outcome_table`):
+        per outcome of those rows, its factor (the product of its other choices, in their
+        order), how often it takes each category of the number's node, its reward without
+        the number (in the order of its gains), and how often it pays the number."""
+        t = self._outcome_table()
         node = self.catalogue.nodes[number.node] if number.node is not None else None
         C = node.categories if node is not None else 0
-        at, target, factor, powers, reward, uses = [], [], [], [], [], []
-        for position, row in enumerate(rows):
-            for o, j in self.outcomes[row]:
-                f = 1.0
-                counts = [0] * C
-                for k, category in o.choices:
-                    if node is not None and k == node.index:
-                        counts[category] += 1
-                    else:
-                        f *= self.catalogue.values[k][category]
-                paid = sum(1 for k, _ in o.gains if k == number.index) \
-                    if number.kind == "reward" and not number.goal else 0
-                r = sum(amount for k, amount in o.gains
-                        if not (k == number.index and number.kind == "reward"))
-                goal = self.mdp.terminal[j]
-                if number.goal:
-                    paid = int(goal)
-                elif goal:
-                    r += self.goal_reward
-                at.append(position)
-                target.append(j)
-                factor.append(f)
-                powers.append(counts)
-                reward.append(r)
-                uses.append(paid)
-        at_a = np.asarray(at, dtype=np.int64)
-        target_a = np.asarray(target, dtype=np.int64)
-        keys = at_a * self.S + target_a
+        wanted = np.asarray(rows, dtype=np.int64)
+        chosen = np.flatnonzero(np.isin(t.row, wanted))  # in the table's (row) order
+        n = len(chosen)
+        local = np.full(len(t.row), -1, dtype=np.int64)
+        local[chosen] = np.arange(n)
+        at = np.searchsorted(wanted, t.row[chosen])
+        target = t.target[chosen]
+        mine = local[t.choice_outcome] >= 0
+        on_node = mine & (t.choice_node == node.index) if node is not None \
+            else np.zeros_like(mine)
+        factor = np.ones(n)
+        others = mine & ~on_node
+        np.multiply.at(factor, local[t.choice_outcome[others]], t.choice_value[others])
+        powers = np.zeros((n, C))
+        if C:
+            np.add.at(powers, (local[t.choice_outcome[on_node]], t.choice_category[on_node]),
+                      1.0)
+        paid_here = local[t.gain_outcome] >= 0
+        own = paid_here & (t.gain_number == number.index) & (number.kind == "reward")
+        reward = np.zeros(n)
+        kept = paid_here & ~own
+        np.add.at(reward, local[t.gain_outcome[kept]], t.gain_amount[kept])
+        uses = np.zeros(n)
+        goal = self.mdp.terminal[target]
+        if number.goal:
+            uses = goal.astype(np.float64)
+        else:
+            if number.kind == "reward":
+                np.add.at(uses, local[t.gain_outcome[own]], 1.0)
+            reward = np.where(goal, reward + self.goal_reward, reward)
+        keys = at * self.S + target
         entries_keys, pair = np.unique(keys, return_inverse=True)
         entries = np.stack(np.divmod(entries_keys, self.S), axis=1)
-        return Rows(np.asarray(rows, dtype=np.int64), at_a, target_a,
-                     np.asarray(factor),
-                     np.asarray(powers, dtype=np.float64).reshape(len(factor), C),
-                     np.asarray(reward), np.asarray(uses, dtype=np.float64), pair, entries)
+        return Rows(wanted, at, target, factor, powers, reward, uses, pair, entries)
+
+    def _outcome_table(self) -> OutcomeTable:
+        """Every labelled outcome of every row, flat, in row order (built once)."""
+        if self._table is None:
+            row, target = [], []
+            c_out, c_node, c_cat, c_val = [], [], [], []
+            g_out, g_num, g_amt = [], [], []
+            values = self.catalogue.values
+            k = 0
+            for r in sorted(self.outcomes):
+                for o, j in self.outcomes[r]:
+                    row.append(r)
+                    target.append(j)
+                    for node, category in o.choices:
+                        c_out.append(k)
+                        c_node.append(node)
+                        c_cat.append(category)
+                        c_val.append(values[node][category])
+                    for number, amount in o.gains:
+                        g_out.append(k)
+                        g_num.append(number)
+                        g_amt.append(amount)
+                    k += 1
+            ints = np.int64
+            self._table = OutcomeTable(
+                np.asarray(row, dtype=ints), np.asarray(target, dtype=ints),
+                np.asarray(c_out, dtype=ints), np.asarray(c_node, dtype=ints),
+                np.asarray(c_cat, dtype=ints), np.asarray(c_val, dtype=np.float64),
+                np.asarray(g_out, dtype=ints), np.asarray(g_num, dtype=ints),
+                np.asarray(g_amt, dtype=np.float64))
+        return self._table
 
     def _problem(self, number: Number, rows: list[int]) -> Parametric:
         param = self._param(number, rows)
