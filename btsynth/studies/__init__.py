@@ -64,3 +64,21 @@ def writable(out: Path) -> None:
                            f"{error.strerror or error}") from None
     if not os.access(out, os.W_OK):
         raise BtsynthError(f"{out}: cannot write the study there: permission denied")
+
+
+def session_counts(text: str, flag: str, example: str, what: str) -> list[int]:
+    """`8,32,128` → [8, 32, 128], in the order given; `flag`, `example` and `what` (what a
+    count is needed for) make the error say what is wrong."""
+    found = []
+    for part in text.split(","):
+        if not part.strip():
+            continue
+        try:
+            n = int(part)
+        except ValueError:
+            raise BtsynthError(f"{flag} {text}: write session counts such as {example}"
+                               ) from None
+        if n < 1:
+            raise BtsynthError(f"{flag} {text}: {what} needs at least one session")
+        found.append(n)
+    return found

@@ -21,6 +21,8 @@ from btsynth.arguments import positive
 from btsynth.errors import BtsynthError
 from btsynth.files import read_text, write, write_bytes, write_json
 from btsynth.progress import Meter
+from btsynth.studies import session_counts, writable
+from btsynth.worlds import shown
 
 ROOT = Path(__file__).resolve().parents[2]
 MODEL = ROOT / "domains" / "aba_trial.ppddl"
@@ -61,31 +63,28 @@ def study(args: argparse.Namespace) -> int:
     from bt_synth.options import Options
     from ppddl.errors import PPDDLError
 
-    sweep = _counts(args.sweep)
+    sweep = session_counts(args.sweep, "--sweep", "8,32,128", "a run")
     if args.tuples < 0:
         raise BtsynthError(f"--tuples must be 0 (all) or positive, not {args.tuples}")
     world = load_world(None if args.world is None else read_text(args.world),
                        str(args.world or ""))
     text = read_text(args.domain)
-    shown = _shown(args.domain)
+    path = shown(args.domain)
     options = Options(discount=args.discount)
     if args.orders is not None:
         options = Options(discount=args.discount, orders=int(args.orders))
     out: Path = args.out
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise BtsynthError(f"{out}: cannot write the study there: {error.strerror}") from None
+    writable(out)
     meter = Meter()
     try:
-        compiler = Compiler(text, shown, options, progress=meter)
+        compiler = Compiler(text, path, options, progress=meter)
         done = run_study(compiler, world, sessions_count=int(args.sessions), seed=args.seed,
                          keep=args.tuples or None, sweep=sweep, prior=args.prior)
     except PPDDLError as error:
         raise BtsynthError(str(error)) from None
     finally:
         meter.done()
-    data = results(done, world, shown)
+    data = results(done, world, path)
     pictures = figure(data)
     main = done.main
     write_json(out / "results.json", data)
@@ -94,7 +93,7 @@ def study(args: argparse.Namespace) -> int:
     write(out / "report.md", report(data))
     for name, rows in (("train.jsonl", main.training), ("test.jsonl", main.test)):
         write(out / name, "".join(json.dumps(s.as_json()) + "\n" for s in rows))
-    write(out / "fitted.ppddl", fitting.rewrite(text, shown, main.fit))
+    write(out / "fitted.ppddl", fitting.rewrite(text, path, main.fit))
     write(out / "tree.xml", to_xml(main.model.tree))
     scores = data["main"]["scores"]
     print(f"{main.sessions} sessions, {len(main.training)} training and {len(main.test)} "
@@ -114,26 +113,3 @@ def study(args: argparse.Namespace) -> int:
     return 0
 
 
-def _counts(text: str) -> list[int]:
-    counts = []
-    for part in text.split(","):
-        if not part.strip():
-            continue
-        try:
-            n = int(part)
-        except ValueError:
-            raise BtsynthError(f"--sweep {text}: write session counts such as 8,32,128"
-                               ) from None
-        if n < 1:
-            raise BtsynthError(f"--sweep {text}: a run needs at least one session")
-        counts.append(n)
-    return counts
-
-
-def _shown(path: Path) -> str:
-    """A bundled file by its place in the repository (so results.json is the same in any
-    checkout), any other as given."""
-    try:
-        return str(path.resolve().relative_to(ROOT))
-    except ValueError:
-        return str(path)

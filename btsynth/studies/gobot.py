@@ -12,9 +12,7 @@ DIR/results.json, DIR/fig9.svg, DIR/fig9.png and DIR/report.md.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -22,6 +20,8 @@ from btsynth.arguments import positive
 from btsynth.errors import BtsynthError
 from btsynth.files import Files, read_labels, read_tree, write_bytes
 from btsynth.progress import Meter
+from btsynth.studies import writable
+from btsynth.worlds import shown
 
 if TYPE_CHECKING:
     from bt_runtime.spec import Tree
@@ -67,7 +67,7 @@ def study(args: argparse.Namespace) -> int:
     world = load(args.world)
     labels = read_labels(args.labels)
     conditions = _conditions(args, labels)
-    _writable(out)
+    writable(out)
     meter = Meter()
     try:
         run = run_study(conditions, world, participants=int(args.participants),
@@ -87,19 +87,6 @@ def study(args: argparse.Namespace) -> int:
         print(f"{measure}: F({test['df'][0]}, {test['df'][1]}) = {f}{p}; vs control: {said}")
     print(f"wrote {', '.join(str(out / name) for name in written)}")
     return 0
-
-
-def _writable(out: Path) -> None:
-    """Make --out a folder one can write to, or say why not, before any work is done."""
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=out):
-            pass
-    except OSError as error:
-        raise BtsynthError(f"{out}: cannot write the study there: "
-                           f"{error.strerror or error}") from None
-    if not os.access(out, os.W_OK):
-        raise BtsynthError(f"{out}: cannot write the study there: permission denied")
 
 
 def _conditions(args: argparse.Namespace, labels: dict[str, str]) -> list[Condition]:
@@ -123,7 +110,7 @@ def _conditions(args: argparse.Namespace, labels: dict[str, str]) -> list[Condit
 
     def from_file(name: str, path: Path) -> Condition:
         tree = read_tree(path)
-        return Condition(name, tree, _shown(path), pairs, tree.counts()["total"])
+        return Condition(name, tree, shown(path), pairs, tree.counts()["total"])
 
     conditions = [Condition(CONTROL, None, "the robot present and inactive")]
     conditions.append(from_file(MANUAL_NAME, given.pop(MANUAL_NAME, MANUAL)))
@@ -131,22 +118,13 @@ def _conditions(args: argparse.Namespace, labels: dict[str, str]) -> list[Condit
         conditions.append(from_file(SYNTHESIZED, given.pop(SYNTHESIZED)))
     else:
         tree = _compiled(args)
-        conditions.append(Condition(SYNTHESIZED, tree, f"compiled from {_shown(args.domain)}",
+        conditions.append(Condition(SYNTHESIZED, tree, f"compiled from {shown(args.domain)}",
                                     pairs, tree.counts()["total"]))
     lidar = given.pop(LIDAR_NAME, None)
     if lidar is not None or not args.no_lidar:
         conditions.append(from_file(LIDAR_NAME, lidar or LIDAR))
     conditions += [from_file(name, path) for name, path in given.items()]
     return conditions
-
-
-def _shown(path: Path) -> str:
-    """A bundled file by its place in the repository (so results.json is the same in any
-    checkout), any other as given."""
-    try:
-        return str(path.resolve().relative_to(ROOT))
-    except ValueError:
-        return str(path)
 
 
 def _compiled(args: argparse.Namespace) -> Tree:

@@ -20,7 +20,7 @@ from btsynth.arguments import positive
 from btsynth.errors import BtsynthError
 from btsynth.files import read_text, read_tree, write_bytes
 from btsynth.progress import Meter
-from btsynth.studies import writable
+from btsynth.studies import session_counts, writable
 from btsynth.worlds import ROOT, shown
 
 MODEL = ROOT / "domains" / "gobot.ppddl"
@@ -58,8 +58,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def study(args: argparse.Namespace) -> int:
     """Run the loop, write its files, and print what it found."""
-    from bt_study.gobot import CONTROL, MANUAL as MANUAL_NAME, SYNTHESIZED, Condition
-    from bt_study.gobot import check_conditions
+    from bt_study.gobot import CONTROL, SYNTHESIZED, Condition, check_conditions
+    from bt_study.gobot import MANUAL as MANUAL_NAME
     from bt_study.gobot_loop import Settings, compile_text, run_loop
     from bt_study.gobot_loop_report import files
     from btsynth.worlds.gobot import load
@@ -102,21 +102,11 @@ def study(args: argparse.Namespace) -> int:
 
 
 def counts(text: str) -> tuple[int, ...]:
-    """`1,3,11,30` → (1, 3, 11, 30); sorted; an error says what is wrong."""
-    found = []
-    for part in text.split(","):
-        if not part.strip():
-            continue
-        try:
-            n = int(part)
-        except ValueError:
-            raise BtsynthError(f"--sessions {text}: write session counts such as 1,3,11,30"
-                               ) from None
-        if n < 1:
-            raise BtsynthError(f"--sessions {text}: a fit needs at least one session")
-        if n in found:
+    """`1,3,11,30` → (1, 3, 11, 30); sorted; each once; an error says what is wrong."""
+    found = session_counts(text, "--sessions", SESSIONS, "a fit")
+    for k, n in enumerate(found):
+        if n in found[:k]:
             raise BtsynthError(f"--sessions {text}: {n} is given twice")
-        found.append(n)
     if not found:
         raise BtsynthError(f"--sessions {text!r}: give at least one session count")
     return tuple(sorted(found))
