@@ -31,7 +31,6 @@ adding a condition or a participant changes no child and no phase already there.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -47,6 +46,7 @@ from bt_study.design import Progress, StudyPlan, no_progress, plan_study
 from bt_study.errors import StudyError
 from bt_study.gobot_measures import PhaseMeasures, run_phase
 from bt_study.stats import Analysis, Relation, analyse, count_paired, describe, signed_rank
+from btsynth.precision import json_text
 
 if TYPE_CHECKING:
     from ppddl.ast import Domain, Problem
@@ -271,4 +271,4 @@ def run_study(conditions: Sequence[Condition], world: World, *, participants: in
 
 def results_json(results: Mapping[str, Any]) -> str:
     """results.json's text: stable key order, one-space indent, non-finite numbers null."""
-    return json.dumps(results, indent=1, allow_nan=False) + "\n"
+    return json_text(results) + "\n"

@@ -19,7 +19,6 @@ same results, report and figure, byte for byte.
 from __future__ import annotations
 
 import io
-import json
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -34,6 +33,7 @@ from bt_runtime.mocks.imitation.world import ImitationWorld, draw_child
 from bt_runtime.spec import Tree
 from bt_study.design import Progress, no_progress
 from bt_study.errors import StudyError
+from btsynth.precision import json_text
 
 TRIALS = ("Trial1", "Trial2A", "Trial2B")
 # The paper's robot-session figures, for the report's comparison (Tables III and IV).
@@ -50,7 +50,7 @@ class Study:
 
     def files(self) -> dict[str, bytes]:
         """The study's output files by name (the CLI writes them into --out DIR)."""
-        return {"results.json": (json.dumps(self.results, indent=1, sort_keys=True) + "\n"
+        return {"results.json": (json_text(self.results, sort_keys=True) + "\n"
                                  ).encode("utf-8"),
                 "report.md": self.report.encode("utf-8"),
                 "figure.svg": self.figure,

@@ -22,7 +22,6 @@ byte-identical results, figure and report.
 from __future__ import annotations
 
 import io
-import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -34,6 +33,7 @@ from bt_runtime.mocks.nao_session import session_tree
 from bt_runtime.mocks.nao_world import TASKS, Profile, World
 from bt_runtime.spec import Tree, from_xml
 from bt_study.design import Progress, no_progress
+from btsynth.precision import json_text
 from ppddl.errors import BtsynthError
 
 MODES = ("assess", "exploit", "explore")
@@ -255,5 +255,5 @@ def _fmt(value: float | None, spec: str) -> str:
 
 def results_json(results: dict[str, Any]) -> str:
     """The results as the text of `results.json` (stable key order, one indent)."""
-    return json.dumps(results, indent=1, sort_keys=False) + "\n"
+    return json_text(results) + "\n"
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import os
 import tempfile
 from collections.abc import Callable
@@ -10,6 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from btsynth.errors import BtsynthError
+from btsynth.precision import json_text
 
 if TYPE_CHECKING:
     from bt_runtime.spec import Tree
@@ -82,7 +82,7 @@ def write(path: Path, text: str) -> None:
 
 
 def write_json(path: Path, data: object) -> None:
-    write(path, json.dumps(data, indent=1) + "\n")
+    write(path, json_text(data) + "\n")
 
 
 def write_picture(path: Path, svg: Callable[[], str], dot: Callable[[], str]) -> None:

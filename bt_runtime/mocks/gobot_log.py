@@ -16,7 +16,6 @@ byte-identical for the same run.
 
 from __future__ import annotations
 
-import json
 import math
 import re
 from collections.abc import Callable, Mapping, Sequence
@@ -25,6 +24,7 @@ from xml.sax.saxutils import escape
 from bt_runtime.mocks import Step
 from bt_runtime.mocks.gobot import GobotRun
 from bt_runtime.timeline import timeline
+from btsynth.precision import json_text
 
 PALETTE = {
     "(follow)": "#1e88e5", "(keep-away)": "#8e24aa", "(bubbles)": "#00acc1",
@@ -45,8 +45,8 @@ def log_json(run: GobotRun, meta: Mapping[str, object] | None = None) -> str:
     header.update(meta or {})
     header["child"] = run.child.as_json()
     header["params"] = run.world.as_json()
-    head = json.dumps(header)
-    rows = ",\n".join(json.dumps(step.as_json()) for step in run.steps)
+    head = json_text(header, indent=None)
+    rows = ",\n".join(json_text(step.as_json(), indent=None) for step in run.steps)
     return f'{{"header": {head},\n"steps": [\n{rows}\n]}}\n'
 
 

@@ -8,11 +8,11 @@ smoothed by the Holt filter, every sliding window of 1-5 s, the best window's sc
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 from btsynth.commands import Commands
 from btsynth.files import read_text
+from btsynth.precision import json_text
 
 GESTURE_CHOICES = ("wave", "raise-one", "raise-two", "reach-out", "auto")
 
@@ -47,7 +47,7 @@ def grade(args: argparse.Namespace) -> int:
     result = grade_frames(frames, args.gesture, holt=None if args.no_filter else
                           HoltParameters())
     if args.json:
-        print(json.dumps(result.as_json(), indent=1))
+        print(json_text(result.as_json()))
     else:
         print(f"{args.frames}: {len(frames)} frames, {frames.t[-1] - frames.t[0]:.2f} s")
         print(result.text())

@@ -14,7 +14,6 @@ fit` reads, with the paper's tuple fields beside), DIR/fitted.ppddl and DIR/tree
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 from btsynth.arguments import positive
@@ -23,6 +22,7 @@ from btsynth.files import read_text, write, write_bytes, write_json
 from btsynth.progress import Meter
 from btsynth.studies import session_counts, writable
 from btsynth.worlds import shown
+from btsynth.precision import json_text
 
 ROOT = Path(__file__).resolve().parents[2]
 MODEL = ROOT / "domains" / "aba_trial.ppddl"
@@ -92,7 +92,7 @@ def study(args: argparse.Namespace) -> int:
     write_bytes(out / "aba.png", pictures.png)
     write(out / "report.md", report(data))
     for name, rows in (("train.jsonl", main.training), ("test.jsonl", main.test)):
-        write(out / name, "".join(json.dumps(s.as_json()) + "\n" for s in rows))
+        write(out / name, "".join(json_text(s.as_json(), indent=None) + "\n" for s in rows))
     write(out / "fitted.ppddl", fitting.rewrite(text, path, main.fit))
     write(out / "tree.xml", to_xml(main.model.tree))
     scores = data["main"]["scores"]

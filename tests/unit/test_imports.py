@@ -18,10 +18,13 @@ PROJECT = {"btsynth", "ppddl", "bt_synth", "bt_runtime", "bt_study", "cli"}
 
 ALLOWED = {
     "btsynth.errors": set(),
-    "ppddl": {"ppddl", "btsynth.errors"},
-    "bt_runtime": {"bt_runtime", "btsynth.errors"},
-    "bt_synth": {"bt_synth", "ppddl", "bt_runtime.spec", "btsynth.errors"},
-    "bt_study": {"bt_study", "bt_synth", "bt_runtime", "ppddl", "btsynth.errors"},
+    "btsynth.precision": set(),
+    "ppddl": {"ppddl", "btsynth.errors", "btsynth.precision"},
+    "bt_runtime": {"bt_runtime", "btsynth.errors", "btsynth.precision"},
+    "bt_synth": {"bt_synth", "ppddl", "bt_runtime.spec", "btsynth.errors",
+                 "btsynth.precision"},
+    "bt_study": {"bt_study", "bt_synth", "bt_runtime", "ppddl", "btsynth.errors",
+                 "btsynth.precision"},
 }
 
 
