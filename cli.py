@@ -1,7 +1,7 @@
 """The `btsynth` command line: the entry point, and every file btsynth reads or writes.
 
-The commands are `btsynth.commands.*`, one module each, and the files they read and write
-go through `btsynth.files`; the work is elsewhere — `ppddl.resolve` finds a model's files,
+The commands are `btsynth.cli.commands.*`, one module each, and the files they read and write
+go through `btsynth.cli.files`; the work is elsewhere — `ppddl.resolve` finds a model's files,
 `bt_synth.pipeline` runs the stages, `bt_runtime` runs trees, `bt_study` runs studies.
 Each command imports what it needs when it runs, so that `btsynth --help` and `btsynth
 simulate` start without scipy.
@@ -15,7 +15,7 @@ import sys
 import warnings
 from collections.abc import Sequence
 
-from btsynth.commands import check, grade, learn, model, simulate, study, trees
+from btsynth.cli.commands import check, grade, learn, model, simulate, study, trees
 from btsynth.errors import BtsynthError
 
 COMMANDS = (check, model, trees, simulate, learn, study, grade)

@@ -157,7 +157,7 @@ def settings() -> list[Setting]:
 
 @lru_cache(maxsize=1)
 def trees() -> dict[str, Tree]:
-    from btsynth.files import Files
+    from btsynth.cli.files import Files
     from ppddl.resolve import Library
     model = Library(Files()).model(str(ROOT / "domains/gobot.ppddl"), None)
     return {"M-BT": from_xml((ROOT / "domains/gobot_manual.xml").read_text(),

@@ -39,7 +39,7 @@ from bt_synth import fit, pipeline, sensitivity  # noqa: E402
 from bt_synth.ground import atom_text  # noqa: E402
 from bt_synth.model_numbers import Catalogue  # noqa: E402
 from bt_synth.options import Options  # noqa: E402
-from btsynth.files import Files  # noqa: E402
+from btsynth.cli.files import Files  # noqa: E402
 from ppddl.resolve import Library  # noqa: E402
 
 MODELS = {"GoBot": ROOT / "domains" / "gobot.ppddl",

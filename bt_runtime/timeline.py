@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from xml.sax.saxutils import escape
 
-from bt_runtime.mocks import Step
+from bt_runtime.world import Step
 
 COLOURS = {"SUCCESS": "#4caf50", "RUNNING": "#2196f3", "FAILURE": "#e53935", "IDLE": "#bdbdbd"}
 TRUE = "#9e9e9e"

@@ -40,11 +40,10 @@ from typing import Any
 
 import numpy as np
 
-from bt_runtime.mocks import run
-from bt_runtime.mocks.aba import (CORRECT, PRAISE, SD, START, World, behaviour_label,
-                                  sessions)
-from bt_runtime.mocks.table import TableMock
 from bt_runtime.engine import Engine
+from bt_runtime.mocks import run
+from bt_runtime.mocks.aba import CORRECT, PRAISE, SD, START, World, behaviour_label, sessions
+from bt_runtime.mocks.table import TableMock
 from bt_runtime.spec import Tree
 from bt_study.errors import StudyError
 from bt_synth import fit as fitting

@@ -17,7 +17,7 @@ from typing import Any
 
 from bt_study.figures import STYLE, Rendered, render
 from bt_study.gobot import CONTROL, MANUAL, SYNTHESIZED, results_json
-from bt_study.gobot_loop import (ACTION_SHORT, EXPLORED, STUDY_LIMIT, LoopRun, refit_name)
+from bt_study.gobot_loop import ACTION_SHORT, EXPLORED, STUDY_LIMIT, LoopRun, refit_name
 from bt_study.report import format_number, format_p, format_p_value
 
 _INK, _GREY = "#222222", "#9e9e9e"

@@ -16,10 +16,25 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from bt_study.figures import Rendered, box_figure, panel, significant_brackets
-from bt_study.gobot import (CONTROL, COUNTS, MEASURES, PAPER_CONDITIONS, PAPER_RESULTS, TITLES,
-                            UNITS, StudyRun, results_json)
-from bt_study.report import (descriptives_table, format_anova, format_number, format_p,
-                             measure_paragraph, summary_table)
+from bt_study.gobot import (
+    CONTROL,
+    COUNTS,
+    MEASURES,
+    PAPER_CONDITIONS,
+    PAPER_RESULTS,
+    TITLES,
+    UNITS,
+    StudyRun,
+    results_json,
+)
+from bt_study.report import (
+    descriptives_table,
+    format_anova,
+    format_number,
+    format_p,
+    measure_paragraph,
+    summary_table,
+)
 from bt_study.stats import Analysis, PairedCount, Relation, describe_all
 
 

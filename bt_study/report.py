@@ -12,8 +12,15 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 
-from bt_study.stats import (Analysis, Descriptives, PairedCount, Relation, RMAnova, Sphericity,
-                            TukeyPair)
+from bt_study.stats import (
+    Analysis,
+    Descriptives,
+    PairedCount,
+    Relation,
+    RMAnova,
+    Sphericity,
+    TukeyPair,
+)
 
 _COUNT_PHRASES = {
     Relation.LESS: "had a lower value",

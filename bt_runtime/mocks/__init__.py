@@ -10,11 +10,11 @@ and the root's status.  The table mock replays scripted world states; the kinema
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Protocol
 
-from bt_runtime.engine import BUILTINS, Engine, Registry, Status, TickRecord
+from bt_runtime.engine import BUILTINS, Engine, Registry
 from bt_runtime.spec import Tree
+from bt_runtime.world import Step
 
 
 class Mock(Protocol):
@@ -35,25 +35,6 @@ class ContinuousMock(Mock, Protocol):
     def state(self) -> dict[str, object]:
         """The world's continuous state this tick, JSON-ready (positions, what acts)."""
         ...
-
-
-@dataclass(frozen=True, slots=True)
-class Step:
-    tick: int
-    time: float
-    true_atoms: tuple[str, ...]
-    actions: tuple[str, ...]  # the action leaves ticked, by name (model ID when unnamed)
-    status: Status
-    record: TickRecord
-    state: dict[str, object] | None = None  # a continuous mock's `state()` this tick
-
-    def as_json(self) -> dict[str, object]:
-        data: dict[str, object] = {
-            "tick": self.tick, "time": round(self.time, 6), "true_atoms": list(self.true_atoms),
-            "actions": list(self.actions), "status": str(self.status)}
-        if self.state is not None:
-            data.update(self.state)
-        return data
 
 
 def simulate(tree: Tree, mock: Mock, *, hz: float = 10.0, max_ticks: int | None = None,

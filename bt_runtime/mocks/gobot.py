@@ -47,15 +47,26 @@ from typing import TypeVar
 
 import numpy as np
 
-from bt_runtime.engine import BUILTINS, IDLE, RUNNING, SUCCESS, Engine, LoadError, Leaf
-from bt_runtime.engine import Registry, Status, TickRecord
-from bt_runtime.mocks import Step, run
+from bt_runtime.engine import (
+    BUILTINS,
+    IDLE,
+    RUNNING,
+    SUCCESS,
+    Engine,
+    Leaf,
+    LoadError,
+    Registry,
+    Status,
+    TickRecord,
+)
+from bt_runtime.mocks import run
 from bt_runtime.mocks.gobot_child import ChildModel
 from bt_runtime.mocks.gobot_config import STIMULI, World
 from bt_runtime.mocks.gobot_population import Child
 from bt_runtime.mocks.gobot_space import Draws, Floor, Gap, circle_gap, wrap
 from bt_runtime.mocks.table import atom_key
 from bt_runtime.spec import Tree, model_id
+from bt_runtime.world import Step
 
 ZONES = ("(infant-robot-distance direct-social-interaction)",
          "(infant-robot-distance social-interaction)", "(infant-robot-distance solitary-play)")

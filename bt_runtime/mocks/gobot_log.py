@@ -21,9 +21,9 @@ import re
 from collections.abc import Callable, Mapping, Sequence
 from xml.sax.saxutils import escape
 
-from bt_runtime.mocks import Step
 from bt_runtime.mocks.gobot import GobotRun
 from bt_runtime.timeline import timeline
+from bt_runtime.world import Step
 from btsynth.precision import json_text
 
 PALETTE = {

@@ -21,7 +21,7 @@ from functools import cache
 
 import numpy as np
 
-from bt_runtime.engine import BUILTINS, FAILURE, SUCCESS, LoadError, Leaf, Registry, Status
+from bt_runtime.engine import BUILTINS, FAILURE, SUCCESS, Leaf, LoadError, Registry, Status
 from bt_runtime.spec import Tree
 
 

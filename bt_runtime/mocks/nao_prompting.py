@@ -32,12 +32,12 @@ from typing import Any
 import numpy as np
 
 from bt_runtime.engine import FAILURE, RUNNING, SUCCESS, Engine, Leaf, Registry, Status
-from bt_runtime.mocks import Step
 from bt_runtime.mocks.nao_session import SCREENS, assessment_screens, leaves, main_screens
 from bt_runtime.mocks.nao_story import EPS, Press, Storytelling, Trial, log_time
 from bt_runtime.mocks.nao_world import TASKS, Child, Profile, Shift, Wizard, World
 from bt_runtime.mocks.table import leaf_key
 from bt_runtime.spec import Tree, TreeError
+from bt_runtime.world import Step
 
 SESSION_ACTIONS = ("IntroduceRobot", "IntroduceCharacter", "TellStory", "ChooseScreen",
                    "StartTask", "PlaySnippet", "BlackScreens", "ShowNextImage",

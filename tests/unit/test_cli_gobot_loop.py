@@ -124,7 +124,7 @@ def test_the_committed_run_is_reproduced(tmp_path: Path) -> None:
 
 def test_the_command_defaults_are_the_studys() -> None:
     from bt_study import gobot_loop
-    from btsynth.studies import gobot_loop as face
+    from btsynth.cli.studies import gobot_loop as face
     assert (face.WORLD_SESSIONS, face.EXPLORE_PHASES) == (gobot_loop.WORLD_SESSIONS,
                                                         gobot_loop.EXPLORE_PHASES)
     assert face.SESSIONS == ",".join(map(str, gobot_loop.SESSIONS))

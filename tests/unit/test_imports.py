@@ -1,9 +1,8 @@
-"""Imports point one way (DESIGN.md §1): cli → bt_study → bt_synth → ppddl, bt_synth →
-bt_runtime.spec, and every package may raise the shared root `btsynth.errors`; no module
-imports itself back through another of its package.
-
-`cli.py` and `btsynth` (but its `errors`) are the face: they may import everything, and
-nothing but the face imports them."""
+"""Imports point one way (DESIGN.md §1): the command line → bt_study → bt_synth → ppddl,
+bt_synth → bt_runtime.spec; every package may use the root's `btsynth.errors` and
+`btsynth.precision`, which import nothing; no library package imports the command line
+(`btsynth.cli`); the engine side of bt_runtime never imports a world; and there is no cycle,
+between packages or inside one.  No exception is written into these rules."""
 
 from __future__ import annotations
 
@@ -15,17 +14,19 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 PROJECT = {"btsynth", "ppddl", "bt_synth", "bt_runtime", "bt_study", "cli"}
+ROOTS = {"btsynth.errors", "btsynth.precision"}
 
+# What each unit may import, besides itself and the root modules.
 ALLOWED = {
     "btsynth.errors": set(),
     "btsynth.precision": set(),
-    "ppddl": {"ppddl", "btsynth.errors", "btsynth.precision"},
-    "bt_runtime": {"bt_runtime", "btsynth.errors", "btsynth.precision"},
-    "bt_synth": {"bt_synth", "ppddl", "bt_runtime.spec", "btsynth.errors",
-                 "btsynth.precision"},
-    "bt_study": {"bt_study", "bt_synth", "bt_runtime", "ppddl", "btsynth.errors",
-                 "btsynth.precision"},
+    "ppddl": set(),
+    "bt_runtime": set(),
+    "bt_synth": {"ppddl", "bt_runtime.spec"},
+    "bt_study": {"bt_synth", "bt_runtime", "ppddl"},
+    "btsynth.cli": {"bt_study", "bt_synth", "bt_runtime", "ppddl"},
 }
+WORLDS = "bt_runtime.mocks"
 
 
 def imports_of(path: Path) -> set[str]:
@@ -37,7 +38,8 @@ def imports_of(path: Path) -> set[str]:
             found.add(node.module)
             # `from bt_synth import ground` imports the module bt_synth.ground
             found.update(f"{node.module}.{alias.name}" for alias in node.names
-                         if (ROOT / node.module.replace(".", "/") / f"{alias.name}.py").exists())
+                         if (ROOT / node.module.replace(".", "/") / f"{alias.name}.py").exists()
+                         or (ROOT / node.module.replace(".", "/") / alias.name).is_dir())
     return {name for name in found if name.split(".")[0] in PROJECT}
 
 
@@ -46,15 +48,46 @@ def module_name(path: Path) -> str:
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
-@pytest.mark.parametrize("package", sorted(ALLOWED))
-def test_package_imports_only_what_it_may(package: str) -> None:
-    folder = ROOT / package.replace(".", "/")
-    modules = sorted(folder.rglob("*.py")) if folder.is_dir() else [folder.with_suffix(".py")]
-    assert modules
+def unit_of(module: str) -> str:
+    """The package a module belongs to, for these rules: the root's modules and the
+    command line are units of their own."""
+    if module in ROOTS or module == "btsynth":
+        return module
+    if module.startswith("btsynth."):
+        return "btsynth.cli"
+    return module.split(".")[0]
+
+
+def within(name: str, allowed: str) -> bool:
+    return name == allowed or name.startswith(allowed + ".")
+
+
+def units() -> list[tuple[str, list[Path]]]:
+    found = []
+    for unit in sorted(ALLOWED):
+        folder = ROOT / unit.replace(".", "/")
+        found.append((unit, sorted(folder.rglob("*.py")) if folder.is_dir()
+                      else [folder.with_suffix(".py")]))
+    return found
+
+
+@pytest.mark.parametrize("unit,modules", units(), ids=[u for u, _ in units()])
+def test_a_package_imports_only_what_it_may(unit: str, modules: list[Path]) -> None:
+    assert modules and all(m.exists() for m in modules)
     for module in modules:
         for name in imports_of(module):
-            assert any(name == allowed or name.startswith(allowed + ".")
-                       for allowed in ALLOWED[package]), f"{module.name} imports {name}"
+            if name == "btsynth" or name in ROOTS and unit not in ROOTS:
+                continue
+            assert unit_of(name) == unit or any(within(name, a) for a in ALLOWED[unit]), \
+                f"{module.relative_to(ROOT)} imports {name}"
+
+
+def test_the_engine_side_imports_no_world() -> None:
+    for path in sorted((ROOT / "bt_runtime").rglob("*.py")):
+        if within(module_name(path), WORLDS):
+            continue
+        worlds = sorted(n for n in imports_of(path) if within(n, WORLDS))
+        assert not worlds, f"{path.relative_to(ROOT)} imports {worlds}"
 
 
 def import_graph() -> nx.DiGraph:
@@ -64,7 +97,9 @@ def import_graph() -> nx.DiGraph:
             source = module_name(path)
             graph.add_node(source)
             for target in imports_of(path):
-                if target != source and (ROOT / (target.replace(".", "/") + ".py")).exists():
+                exists = ((ROOT / (target.replace(".", "/") + ".py")).exists()
+                          or (ROOT / target.replace(".", "/") / "__init__.py").exists())
+                if target != source and exists:
                     graph.add_edge(source, target)
     return graph
 
@@ -75,10 +110,21 @@ def test_no_module_imports_itself_back() -> None:
     assert not cycles, f"import cycles: {cycles}"
 
 
+def test_no_package_imports_itself_back() -> None:
+    packages = nx.DiGraph()
+    for source, target in import_graph().edges:
+        if unit_of(source) != unit_of(target):
+            packages.add_edge(unit_of(source), unit_of(target))
+    cycles = list(nx.simple_cycles(packages))
+    assert not cycles, f"package cycles: {cycles}"
+
+
 def test_the_rules_see_a_violation(tmp_path: Path) -> None:
     bad = tmp_path / "bad.py"
     bad.write_text("from bt_synth import ground\nimport numpy\n")
     assert imports_of(bad) == {"bt_synth", "bt_synth.ground"}
+    assert unit_of("btsynth.cli.files") == "btsynth.cli" != unit_of("btsynth.errors")
+    assert not any(within("btsynth.cli.files", a) for a in ALLOWED["bt_study"])
     graph = nx.DiGraph([("a.x", "a.y"), ("a.y", "a.x")])
     assert list(nx.simple_cycles(graph))
 

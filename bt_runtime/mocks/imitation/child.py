@@ -19,8 +19,8 @@ from __future__ import annotations
 import math
 import tomllib
 from dataclasses import dataclass, field
-from typing import Any
 from importlib import resources
+from typing import Any
 
 import numpy as np
 

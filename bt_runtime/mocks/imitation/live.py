@@ -36,9 +36,27 @@ import numpy as np
 import numpy.typing as npt
 
 from bt_runtime.mocks.imitation.grader import (
-    GESTURES, HELD, NOT_RECOGNIZED, PRIORITY, SPECS, SWEEP_BOTH, SWEEP_ONE, SWEEP_PAIR, TC,
-    TWO_HANDS, UP, X_RANGE, Grade, GradeError, Relation, Thresholds, _wave_pc, no_frames,
-    recognize, window_grade, window_lengths,
+    GESTURES,
+    HELD,
+    NOT_RECOGNIZED,
+    PRIORITY,
+    SPECS,
+    SWEEP_BOTH,
+    SWEEP_ONE,
+    SWEEP_PAIR,
+    TC,
+    TWO_HANDS,
+    UP,
+    X_RANGE,
+    Grade,
+    GradeError,
+    Relation,
+    Thresholds,
+    _wave_pc,
+    no_frames,
+    recognize,
+    window_grade,
+    window_lengths,
 )
 from bt_runtime.mocks.imitation.holt import Holt, HoltParameters
 from bt_runtime.mocks.imitation.skeleton import SIDES, Arm, Array, Frames, arm

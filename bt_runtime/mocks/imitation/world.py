@@ -25,8 +25,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from bt_runtime.engine import BUILTINS, FAILURE, RUNNING, SUCCESS, Leaf, LoadError, Registry
-from bt_runtime.engine import Status
+from bt_runtime.engine import BUILTINS, FAILURE, RUNNING, SUCCESS, Leaf, LoadError, Registry, Status
 from bt_runtime.mocks.imitation import child as kid
 from bt_runtime.mocks.imitation import nao
 from bt_runtime.mocks.imitation.grader import FEEDBACK, Grade, Thresholds, grade

@@ -14,7 +14,7 @@ from bt_study.aba import (LABELS, PAPER_CONFUSION, TABLE_I, Compiler, arm, error
                           run_study, samples, scores, table_i, table_i_states, tree_choices)
 from bt_study.aba import results as study_results
 from bt_synth.options import Options
-from btsynth.commands.learn import read_log
+from btsynth.cli.commands.learn import read_log
 
 ROOT = Path(__file__).resolve().parents[3]
 DOMAIN = ROOT / "domains" / "aba_trial.ppddl"

@@ -30,7 +30,7 @@ from bt_study.gobot import (
 )
 from bt_study.gobot_report import files
 from bt_study.stats import analyse
-from btsynth.files import Files
+from btsynth.cli.files import Files
 from ppddl.resolve import Library
 
 ROOT = Path(__file__).resolve().parents[3]

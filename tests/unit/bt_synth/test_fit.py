@@ -19,8 +19,8 @@ from bt_synth.options import Options
 from ppddl.ast import Domain, Probabilistic
 from ppddl.parser import parse
 from ppddl.resolve import Library
-from btsynth.commands.learn import encode_like, read_log
-from btsynth.files import Files
+from btsynth.cli.commands.learn import encode_like, read_log
+from btsynth.cli.files import Files
 
 ROOT = Path(__file__).resolve().parents[3]
 GOBOT = ROOT / "domains" / "gobot.ppddl"

@@ -18,7 +18,7 @@ from bt_synth.options import Options
 from ppddl.ast import Domain, Probabilistic, Problem
 from ppddl.parser import parse
 from ppddl.resolve import Library
-from btsynth.files import Files
+from btsynth.cli.files import Files
 
 ROOT = Path(__file__).resolve().parents[3]
 GOBOT = ROOT / "domains" / "gobot.ppddl"

@@ -18,9 +18,9 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from btsynth.cli.files import read_labels, read_text, read_tree, write, write_json
+from btsynth.cli.worlds import ROOT, shown
 from btsynth.errors import BtsynthError
-from btsynth.files import read_labels, read_text, read_tree, write, write_json
-from btsynth.worlds import ROOT, shown
 
 SESSION = ROOT / "domains" / "nao_prompting_session.xml"
 WORLD = ROOT / "domains" / "nao_prompting_world.toml"

@@ -10,8 +10,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from btsynth.commands import Commands
-from btsynth.files import read_text
+from btsynth.cli.commands import Commands
+from btsynth.cli.files import read_text
 from btsynth.precision import json_text
 
 GESTURE_CHOICES = ("wave", "raise-one", "raise-two", "reach-out", "auto")

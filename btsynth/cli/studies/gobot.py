@@ -16,18 +16,18 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from btsynth.arguments import positive
+from btsynth.cli.arguments import positive
+from btsynth.cli.files import Files, read_labels, read_tree, write_bytes
+from btsynth.cli.progress import Meter
+from btsynth.cli.studies import writable
+from btsynth.cli.worlds import shown
 from btsynth.errors import BtsynthError
-from btsynth.files import Files, read_labels, read_tree, write_bytes
-from btsynth.progress import Meter
-from btsynth.studies import writable
-from btsynth.worlds import shown
 
 if TYPE_CHECKING:
     from bt_runtime.spec import Tree
     from bt_study.gobot import Condition
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 MANUAL = ROOT / "domains" / "gobot_manual.xml"
 MODEL = ROOT / "domains" / "gobot.ppddl"
 LIDAR = ROOT / "domains" / "gobot_lidar.xml"
@@ -61,7 +61,7 @@ def study(args: argparse.Namespace) -> int:
     """Run the study, write its files, and print what it found."""
     from bt_study.gobot import run_study
     from bt_study.gobot_report import files
-    from btsynth.worlds.gobot import load
+    from btsynth.cli.worlds.gobot import load
 
     out: Path = args.out
     world = load(args.world)

@@ -16,15 +16,15 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from btsynth.arguments import positive
+from btsynth.cli.arguments import positive
+from btsynth.cli.files import read_text, write, write_bytes, write_json
+from btsynth.cli.progress import Meter
+from btsynth.cli.studies import session_counts, writable
+from btsynth.cli.worlds import shown
 from btsynth.errors import BtsynthError
-from btsynth.files import read_text, write, write_bytes, write_json
-from btsynth.progress import Meter
-from btsynth.studies import session_counts, writable
-from btsynth.worlds import shown
 from btsynth.precision import json_text
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 MODEL = ROOT / "domains" / "aba_trial.ppddl"
 SWEEP = "8,16,32,64,128,256,512"
 

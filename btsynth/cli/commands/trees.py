@@ -7,11 +7,11 @@ import re
 import sys
 from pathlib import Path
 
-from btsynth.arguments import model_arguments
-from btsynth.commands import Commands
-from btsynth.commands.model import need, run_model
+from btsynth.cli.arguments import model_arguments
+from btsynth.cli.commands import Commands
+from btsynth.cli.commands.model import need, run_model
+from btsynth.cli.files import read_labels, read_tree, write, write_json, write_picture
 from btsynth.errors import BtsynthError
-from btsynth.files import read_labels, read_tree, write, write_json, write_picture
 
 
 def register(commands: Commands) -> None:

@@ -14,12 +14,12 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from btsynth.arguments import model_arguments, positive
-from btsynth.commands import Commands
-from btsynth.commands.model import need, run_model
+from btsynth.cli.arguments import model_arguments, positive
+from btsynth.cli.commands import Commands
+from btsynth.cli.commands.model import need, run_model
+from btsynth.cli.files import PPDDL_SUFFIXES, read_text, write, write_bytes, write_json
+from btsynth.cli.progress import Meter
 from btsynth.errors import BtsynthError
-from btsynth.files import PPDDL_SUFFIXES, read_text, write, write_bytes, write_json
-from btsynth.progress import Meter
 
 if TYPE_CHECKING:
     from bt_synth.fit import Transition

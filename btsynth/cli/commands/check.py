@@ -7,11 +7,11 @@ import sys
 from collections.abc import Iterator
 from pathlib import Path
 
-from btsynth.arguments import dialect_arguments, dialect_of
-from btsynth.commands import Commands
+from btsynth.cli.arguments import dialect_arguments, dialect_of
+from btsynth.cli.commands import Commands
+from btsynth.cli.files import PPDDL_SUFFIXES, Files
+from btsynth.cli.progress import Meter
 from btsynth.errors import BtsynthError
-from btsynth.files import PPDDL_SUFFIXES, Files
-from btsynth.progress import Meter
 
 
 def register(commands: Commands) -> None:

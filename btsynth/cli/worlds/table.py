@@ -6,9 +6,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from btsynth.arguments import positive
+from btsynth.cli.arguments import positive
+from btsynth.cli.files import read_labels, read_text, read_tree, write, write_json
 from btsynth.errors import BtsynthError
-from btsynth.files import read_labels, read_text, read_tree, write, write_json
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import argparse
 import math
+from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from btsynth.cli.files import read_labels, read_text, read_tree, write
 from btsynth.errors import BtsynthError
-from btsynth.files import read_labels, read_text, read_tree, write
 
 if TYPE_CHECKING:
     from bt_runtime.mocks.gobot import GobotRun
@@ -99,7 +100,7 @@ def simulate(args: argparse.Namespace) -> int:
 
 
 def _line(time: float, atoms: tuple[str, ...], actions: tuple[str, ...],
-          state: dict[str, object]) -> str:
+          state: Mapping[str, object]) -> str:
     zone = next((SHORT[a] for a in atoms if "distance" in a), "?")
     motion = next((SHORT[a] for a in atoms if "activity" in a), "?")
     action = " ".join(SHORT.get(a, a) for a in actions) or "-"

@@ -9,11 +9,11 @@ from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
 
 from bt_synth.options import MAX_ORDERS, Terminal
-from btsynth.arguments import model_arguments, options_of, positive
-from btsynth.commands import Commands
+from btsynth.cli.arguments import model_arguments, options_of, positive
+from btsynth.cli.commands import Commands
+from btsynth.cli.files import Files, write, write_bytes, write_json
+from btsynth.cli.progress import Meter
 from btsynth.errors import BtsynthError
-from btsynth.files import Files, write, write_bytes, write_json
-from btsynth.progress import Meter
 
 if TYPE_CHECKING:
     from bt_synth.pipeline import Run, Stage
@@ -180,8 +180,8 @@ def _write_exports(args: argparse.Namespace, result: Run) -> None:
 
 
 def compile_(args: argparse.Namespace) -> int:
-    from bt_runtime.spec import to_tree_text, to_xml
     from bt_runtime.dot import to_dot
+    from bt_runtime.spec import to_tree_text, to_xml
     from bt_synth import build, ground, mdp, pipeline, summary
     if args.stop_after is None and args.output is None and args.report is None:
         raise BtsynthError("name the tree file with -o OUT (or a --report FILE)")

@@ -8,8 +8,8 @@ import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from btsynth.cli.files import Files
 from btsynth.errors import BtsynthError
-from btsynth.files import Files
 
 if TYPE_CHECKING:
     from bt_runtime.spec import Tree
@@ -20,7 +20,7 @@ def compiled(domain: Path) -> Tree:
     `bt_synth.pipeline`, so that a study never runs a stale tree."""
     from bt_synth import pipeline
     from bt_synth.options import Options
-    from btsynth.progress import Meter
+    from btsynth.cli.progress import Meter
     from ppddl.errors import PPDDLError
     from ppddl.resolve import Library
 
@@ -42,8 +42,8 @@ def study_tree(tree: Path | None, labels: Path | None, domain: Path, out: Path
                ) -> tuple[Tree, str]:
     """The tree a study runs and where it came from: `--tree FILE` as given, else compiled
     from `--domain` now.  Checks that --out can be written first."""
-    from btsynth.files import read_labels, read_tree
-    from btsynth.worlds import shown
+    from btsynth.cli.files import read_labels, read_tree
+    from btsynth.cli.worlds import shown
 
     if tree is not None:
         found = read_tree(tree, read_labels(labels))

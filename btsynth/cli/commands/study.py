@@ -1,6 +1,6 @@
 """`btsynth study NAME`: a paper's study, simulated and analysed (DESIGN.md §10).
 
-Each study is a module of `btsynth.studies` with its own options (`add_arguments`) and its
+Each study is a module of `btsynth.cli.studies` with its own options (`add_arguments`) and its
 run (`study`); `STUDIES` names them.  Every study takes a seed and an output folder.
 """
 
@@ -9,12 +9,12 @@ from __future__ import annotations
 import importlib
 from pathlib import Path
 
-from btsynth.commands import Commands
+from btsynth.cli.commands import Commands
 
-STUDIES: dict[str, str] = {"aba": "btsynth.studies.aba", "gobot": "btsynth.studies.gobot",
-                           "gobot-loop": "btsynth.studies.gobot_loop",
-                           "nao-imitation": "btsynth.studies.nao_imitation",
-                           "nao-prompting": "btsynth.studies.nao_prompting"}
+STUDIES: dict[str, str] = {"aba": "btsynth.cli.studies.aba", "gobot": "btsynth.cli.studies.gobot",
+                           "gobot-loop": "btsynth.cli.studies.gobot_loop",
+                           "nao-imitation": "btsynth.cli.studies.nao_imitation",
+                           "nao-prompting": "btsynth.cli.studies.nao_prompting"}
 """`btsynth study NAME` → the module that runs that study."""
 
 

@@ -15,11 +15,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from btsynth.arguments import positive
-from btsynth.files import read_text, read_tree, write_bytes
-from btsynth.progress import Meter
-from btsynth.studies import study_tree
-from btsynth.worlds import ROOT, shown
+from btsynth.cli.arguments import positive
+from btsynth.cli.files import read_text, read_tree, write_bytes
+from btsynth.cli.progress import Meter
+from btsynth.cli.studies import study_tree
+from btsynth.cli.worlds import ROOT, shown
 
 MODEL = ROOT / "domains" / "nao_prompting.ppddl"
 SESSION = ROOT / "domains" / "nao_prompting_session.xml"

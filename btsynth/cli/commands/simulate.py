@@ -1,6 +1,6 @@
 """`btsynth simulate`: run a tree in a world, with BT.CPP's semantics.
 
-Each world is a module of `btsynth.worlds` with its own options (`add_arguments`) and its
+Each world is a module of `btsynth.cli.worlds` with its own options (`add_arguments`) and its
 run (`simulate`); `WORLDS` names them.  The options here are the ones every world reads.
 """
 
@@ -10,12 +10,12 @@ import argparse
 import importlib
 from pathlib import Path
 
-from btsynth.arguments import positive
-from btsynth.commands import Commands
+from btsynth.cli.arguments import positive
+from btsynth.cli.commands import Commands
 
-WORLDS = {"gobot": "btsynth.worlds.gobot", "model": "btsynth.worlds.model",
-          "nao-imitation": "btsynth.worlds.nao_imitation",
-          "nao-prompting": "btsynth.worlds.nao_prompting", "table": "btsynth.worlds.table"}
+WORLDS = {"gobot": "btsynth.cli.worlds.gobot", "model": "btsynth.cli.worlds.model",
+          "nao-imitation": "btsynth.cli.worlds.nao_imitation",
+          "nao-prompting": "btsynth.cli.worlds.nao_prompting", "table": "btsynth.cli.worlds.table"}
 """`--mock NAME` → the module that runs that world."""
 
 

@@ -9,9 +9,9 @@ import re
 import sys
 from typing import TYPE_CHECKING
 
-from btsynth.arguments import model_arguments, positive
+from btsynth.cli.arguments import model_arguments, positive
+from btsynth.cli.files import read_labels, read_tree, write_json
 from btsynth.errors import BtsynthError
-from btsynth.files import read_labels, read_tree, write_json
 
 if TYPE_CHECKING:
     from bt_runtime.mocks.model import Model
@@ -43,7 +43,7 @@ def simulate(args: argparse.Namespace) -> int:
     from bt_runtime.mocks import run
     from bt_runtime.mocks.model import ModelWorld, horizon_for
     from bt_synth.pipeline import Stage
-    from btsynth.commands.model import need, run_model
+    from btsynth.cli.commands.model import need, run_model
     if args.domain is None:
         raise BtsynthError("btsynth simulate --mock model needs --domain DOMAIN")
     tree = read_tree(args.tree, read_labels(args.labels))

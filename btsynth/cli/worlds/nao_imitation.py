@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import argparse
 
+from btsynth.cli.files import read_labels, read_text, read_tree, write, write_json
+from btsynth.cli.worlds import shown
 from btsynth.errors import BtsynthError
-from btsynth.files import read_labels, read_text, read_tree, write, write_json
-from btsynth.worlds import shown
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -16,12 +16,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from btsynth.arguments import positive
+from btsynth.cli.arguments import positive
+from btsynth.cli.files import read_text, read_tree, write_bytes
+from btsynth.cli.progress import Meter
+from btsynth.cli.studies import session_counts, writable
+from btsynth.cli.worlds import ROOT, shown
 from btsynth.errors import BtsynthError
-from btsynth.files import read_text, read_tree, write_bytes
-from btsynth.progress import Meter
-from btsynth.studies import session_counts, writable
-from btsynth.worlds import ROOT, shown
 
 MODEL = ROOT / "domains" / "gobot.ppddl"
 MANUAL = ROOT / "domains" / "gobot_manual.xml"
@@ -62,7 +62,7 @@ def study(args: argparse.Namespace) -> int:
     from bt_study.gobot import MANUAL as MANUAL_NAME
     from bt_study.gobot_loop import Settings, compile_text, run_loop
     from bt_study.gobot_loop_report import files
-    from btsynth.worlds.gobot import load
+    from btsynth.cli.worlds.gobot import load
 
     settings = Settings(sessions=counts(args.sessions), seed=args.seed,
                         seconds=60.0 * args.phase_minutes, hz=args.hz,

@@ -8,8 +8,16 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from bt_synth.options import (
-    DISCOUNT, EPSILON, MAX_ORDERS, MAX_STATES, SEMANTICS, GoalMode, Options, Solver,
-    StateSpace, Terminal,
+    DISCOUNT,
+    EPSILON,
+    MAX_ORDERS,
+    MAX_STATES,
+    SEMANTICS,
+    GoalMode,
+    Options,
+    Solver,
+    StateSpace,
+    Terminal,
 )
 
 if TYPE_CHECKING:

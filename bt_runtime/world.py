@@ -1,0 +1,305 @@
+"""The world protocol: what a world provides, the loop that ticks a tree in it, the record.
+
+A *world* is what the engine ticks a tree in (DESIGN.md §9): GoBot's room, NAO's session,
+the model's MDP, a table of scripted states, or a user's own robot.  It is a subclass of
+`World` that provides, as BehaviorTree.CPP's `BehaviorTreeFactory` and gymnasium's `Env` do:
+
+- `registration()`: the leaves it binds, by what they stand for, as conditions or as
+  actions (a `Registration`, the world's factory).  A leaf matches a registered name by its
+  `name` attribute (a PPDDL form such as `(infant-activity moving-toward)`) or by its model
+  ID (`InfantActivity_MovingToward`, or the registered name itself).  A condition is a
+  callable `check(leaf) -> bool`; an action is BT.CPP's StatefulActionNode: `on_start(leaf)`
+  when ticked while idle, `on_running(leaf)` while RUNNING, `on_halted(leaf)` when halted
+  (the world sees the halt).
+- `observe()`: the atoms true now (PPDDL form, sorted), as the robot's sensing reports them.
+- `advance(period)`: move on by one tick of `period` seconds (the engine's simulated
+  clock); False once the world is over.
+- `state()`: the world's continuous state this tick, JSON-ready (positions, what acts),
+  recorded with each step; `header()`: the world's parameters, for the log's header.
+- `bound(names)`: told, before the first tick, which registered names the tree uses.
+
+`bind(tree, registration)` resolves every leaf of a tree: its kind from the tree's
+`<TreeNodesModel>` where the file declares it, otherwise from the registration (a leaf that
+neither knows is an error naming it and its line, as BT.CPP refuses an unregistered node;
+never silently an action).  `simulate(tree, world)` binds and ticks until the world is over,
+one `Step` per tick.  This module knows no world: `bt_runtime.mocks` holds the bundled ones.
+All randomness of a world comes from the one `numpy.random.Generator` it was given.
+"""
+
+from __future__ import annotations
+
+import re
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field, replace
+
+from bt_runtime.engine import (
+    BUILTINS,
+    Engine,
+    LoadError,
+    Registry,
+    StatefulAction,
+    Status,
+    TickRecord,
+)
+from bt_runtime.engine import Leaf as Leaf
+from bt_runtime.spec import Node, Tree, model_id
+
+Check = Callable[[Leaf], bool]
+Start = Callable[[Leaf], Status]
+Halted = Callable[[Leaf], None]
+
+
+def name_key(text: str) -> str:
+    """How leaf names are compared: case-folded words, parentheses and spacing ignored."""
+    return " ".join(re.sub(r"[()]", " ", text).split()).casefold()
+
+
+@dataclass(frozen=True, slots=True)
+class Bound:
+    """What one registered name is: a condition or an action, and its callables."""
+
+    name: str  # as registered (the PPDDL form, or a model ID)
+    check: Check | None = None
+    action: StatefulAction | None = None
+
+    @property
+    def kind(self) -> str:
+        return "Condition" if self.check is not None else "Action"
+
+
+@dataclass
+class Registration:
+    """The leaves a world binds, by name, as BT.CPP's factory registers node types.
+
+    `condition(name, check)` and `action(name, on_start, on_running, on_halted)` register
+    one name; `any_action(...)` binds every leaf that no registered name matches as an
+    action (the table world: it replays scripted states, and any action may run there).
+    """
+
+    _by_key: dict[str, Bound] = field(default_factory=dict)
+    _by_id: dict[str, Bound] = field(default_factory=dict)
+    _otherwise: StatefulAction | None = None
+
+    def condition(self, name: str, check: Check) -> Registration:
+        return self._add(Bound(name, check=check))
+
+    def action(self, name: str, on_start: Start, on_running: Start,
+               on_halted: Halted | None = None) -> Registration:
+        return self._add(Bound(name, action=StatefulAction(on_start, on_running, on_halted)))
+
+    def any_action(self, on_start: Start, on_running: Start,
+                   on_halted: Halted | None = None) -> Registration:
+        self._otherwise = StatefulAction(on_start, on_running, on_halted)
+        return self
+
+    def _add(self, bound: Bound) -> Registration:
+        key = name_key(bound.name)
+        if key in self._by_key:
+            raise LoadError(f"the world registers '{bound.name}' twice")
+        self._by_key[key] = bound
+        self._by_id.setdefault(model_id(bound.name), bound)
+        return self
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(b.name for b in self._by_key.values())
+
+    def conditions(self) -> tuple[str, ...]:
+        return tuple(b.name for b in self._by_key.values() if b.check is not None)
+
+    def actions(self) -> tuple[str, ...]:
+        return tuple(b.name for b in self._by_key.values() if b.action is not None)
+
+    def find(self, name: str, tag: str) -> Bound | None:
+        """The registration a leaf matches: by its name, else by its model ID."""
+        for text in (name, tag):
+            if text:
+                found = self._by_key.get(name_key(text))
+                if found is not None:
+                    return found
+        return self._by_id.get(tag)
+
+    @property
+    def otherwise(self) -> StatefulAction | None:
+        return self._otherwise
+
+
+class World(ABC):
+    """A world a tree runs in (see the module docstring for the protocol)."""
+
+    @abstractmethod
+    def registration(self) -> Registration:
+        """The leaves this world binds, as conditions and actions."""
+
+    @abstractmethod
+    def observe(self) -> tuple[str, ...]:
+        """The atoms true now, in PPDDL form, sorted."""
+
+    @abstractmethod
+    def advance(self, period: float) -> bool:
+        """Move on by one tick of `period` seconds; False when the world is over."""
+
+    def state(self) -> Mapping[str, object] | None:
+        """This tick's continuous state, JSON-ready; None for a world that has none."""
+        return None
+
+    def header(self) -> Mapping[str, object]:
+        """The world's parameters, as the log's header records them."""
+        return {}
+
+    def bound(self, names: frozenset[str]) -> None:
+        """Told which registered names the tree uses, before the first tick."""
+
+
+@dataclass(frozen=True, slots=True)
+class Step:
+    """One tick of a tree in a world: what was true, what the robot did, what came of it."""
+
+    tick: int
+    time: float
+    true_atoms: tuple[str, ...]
+    actions: tuple[str, ...]  # the action leaves ticked, by name (model ID when unnamed)
+    status: Status
+    record: TickRecord
+    state: Mapping[str, object] | None = None  # the world's `state()` this tick
+
+    def as_json(self) -> dict[str, object]:
+        data: dict[str, object] = {
+            "tick": self.tick, "time": round(self.time, 6), "true_atoms": list(self.true_atoms),
+            "actions": list(self.actions), "status": str(self.status)}
+        if self.state is not None:
+            data.update(self.state)
+        return data
+
+
+def bind(tree: Tree, registration: Registration, path: str = "") -> tuple[Tree, Registry,
+                                                                          frozenset[str]]:
+    """Resolve every leaf of `tree` against a world's registration.
+
+    Returns the tree with each leaf's kind as BT.CPP would know it (declared in the file's
+    `<TreeNodesModel>`, else registered by the world), the engine's bindings by model ID,
+    and the registered names the tree uses.  A leaf the world does not know, or whose
+    declared kind differs from the registered one, is a `LoadError` naming it and its line.
+    """
+    guessed = set(tree.guessed)
+    per_tag: dict[str, dict[str, Bound | None]] = {}
+    kinds: dict[str, str] = {}
+    used: set[str] = set()
+    otherwise = registration.otherwise
+    for _, root in tree.trees:
+        for node in root.walk():
+            if not node.is_leaf or node.tag in BUILTINS or node.tag == "Sleep":
+                continue
+            found = registration.find(node.name, node.tag)
+            if found is None and otherwise is None:
+                raise LoadError(_unknown(node, registration), path, node.line)
+            kind = found.kind if found is not None else "Action"
+            declared = None if node.tag in guessed else node.kind
+            if declared is not None and declared != kind:
+                what = found.name if found is not None else "it"
+                raise LoadError(
+                    f"leaf '{node.tag}'{_named(node)} is declared {_a(declared)} in the "
+                    f"tree's TreeNodesModel, but the world binds {what} as {_a(kind)}",
+                    path, node.line)
+            if kinds.setdefault(node.tag, kind) != kind:
+                raise LoadError(f"leaves '{node.tag}' stand for both a condition and an "
+                                "action: give them different model IDs", path, node.line)
+            per_tag.setdefault(node.tag, {})[node.name] = found
+            if found is not None:
+                used.add(found.name)
+    registry = Registry()
+    for tag, by_name in per_tag.items():
+        if kinds[tag] == "Condition":
+            registry.condition(tag, _dispatch_check(by_name))
+        else:
+            registry.bindings[tag] = _dispatch_action(by_name, otherwise)
+    return _with_kinds(tree, kinds), registry, frozenset(used)
+
+
+def _dispatch_check(by_name: Mapping[str, Bound | None]) -> Check:
+    checks = {name: b.check for name, b in by_name.items() if b is not None and b.check}
+    if len(checks) == 1:
+        return next(iter(checks.values()))
+    return lambda leaf: checks[leaf.spec.name](leaf)
+
+
+def _dispatch_action(by_name: Mapping[str, Bound | None],
+                     otherwise: StatefulAction | None) -> StatefulAction:
+    actions = {name: (b.action if b is not None else otherwise) for name, b in by_name.items()}
+    if len(set(map(id, actions.values()))) == 1:
+        only = next(iter(actions.values()))
+        assert only is not None
+        return only
+    pick = {name: a for name, a in actions.items() if a is not None}
+
+    def halted(leaf: Leaf) -> None:
+        on_halted = pick[leaf.spec.name].on_halted
+        if on_halted is not None:
+            on_halted(leaf)
+
+    return StatefulAction(lambda leaf: pick[leaf.spec.name].on_start(leaf),
+                          lambda leaf: pick[leaf.spec.name].on_running(leaf), halted)
+
+
+def _with_kinds(tree: Tree, kinds: Mapping[str, str]) -> Tree:
+    if not tree.guessed:
+        return tree
+
+    def fixed(node: Node) -> Node:
+        kind = kinds.get(node.tag, node.kind) if node.is_leaf else node.kind
+        return replace(node, kind=kind, children=tuple(fixed(c) for c in node.children))
+
+    models = tuple(sorted({(tag, kinds.get(tag, kind)) for tag, kind in tree.models}))
+    return replace(tree, trees=tuple((i, fixed(n)) for i, n in tree.trees), models=models,
+                   guessed=())
+
+
+def _unknown(node: Node, registration: Registration) -> str:
+    def listed(names: Iterable[str]) -> str:
+        names = list(names)
+        return ", ".join(names[:12]) + (f" and {len(names) - 12} more" if len(names) > 12
+                                        else "") if names else "none"
+    return (f"leaf '{node.tag}'{_named(node)} is not registered by this world: it binds "
+            f"the conditions {listed(registration.conditions())} and the actions "
+            f"{listed(registration.actions())} (by name or model ID; map other names "
+            "with --labels)")
+
+
+def _named(node: Node) -> str:
+    return f" ('{node.name}')" if node.name else ""
+
+
+def _a(kind: str) -> str:
+    return "an Action" if kind == "Action" else "a Condition"
+
+
+def simulate(tree: Tree, world: World, *, hz: float = 10.0, max_ticks: int | None = None,
+             path: str = "") -> tuple[list[Step], Engine]:
+    """Bind `tree` in `world`, tick it until the world is over (or `max_ticks`), halt it."""
+    engine = start(tree, world, hz=hz, path=path)
+    return run(engine, world, max_ticks), engine
+
+
+def start(tree: Tree, world: World, *, hz: float = 10.0, path: str = "") -> Engine:
+    """An engine running `tree`, bound to `world`'s registration (not yet ticked)."""
+    resolved, registry, used = bind(tree, world.registration(), path)
+    world.bound(used)
+    return Engine(resolved, registry, hz=hz, path=path)
+
+
+def run(engine: Engine, world: World, max_ticks: int | None = None) -> list[Step]:
+    """Tick an engine bound to `world` (by `start`) until the world is over."""
+    steps: list[Step] = []
+    running = True
+    while running and (max_ticks is None or len(steps) < max_ticks):
+        atoms = world.observe()
+        status = engine.tick()
+        actions = tuple(dict.fromkeys(leaf.name or leaf.model_id  # what the robot did:
+                                      for leaf in engine.ticked_actions()  # not BT.CPP's
+                                      if leaf.model_id not in BUILTINS))  # AlwaysSuccess
+        steps.append(Step(engine.ticks - 1, engine.now - engine.period, atoms, actions,
+                          status, engine.record(status), world.state()))
+        running = world.advance(engine.period)
+    engine.halt()
+    return steps
