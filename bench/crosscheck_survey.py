@@ -21,11 +21,12 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests" / "unit" / "bt_synth"))
 
-from bt_synth.ground import ground  # noqa: E402
+from test_crosscheck import LIMIT, TABLE, corpus_problems, table  # noqa: E402
+
 from bt_synth.errors import StateSpaceError  # noqa: E402
+from bt_synth.ground import ground  # noqa: E402
 from bt_synth.mdp import build  # noqa: E402
 from bt_synth.options import StateSpace  # noqa: E402
-from test_crosscheck import LIMIT, TABLE, corpus_problems, table  # noqa: E402
 
 
 class _Timeout(Exception):

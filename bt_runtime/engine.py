@@ -853,6 +853,7 @@ class Engine:
             raise LoadError(f"the tick rate must be positive, not {hz}", path)
         self.path, self.period = path, 1.0 / hz
         self.ticks = 0
+        self.last: Status = IDLE  # the root's status at the last tick
         self.wake_up = False
         self._timers: dict[int, Callable[[], None]] = {}  # pending timers by id
         self._deadlines: list[tuple[float, int]] = []  # a heap of (deadline, id)
@@ -880,6 +881,7 @@ class Engine:
         if status is not RUNNING:
             self.root.status = IDLE
         self.ticks += 1
+        self.last = status
         return status
 
     def schedule(self, msec: int, fire: Callable[[], None]) -> int:

@@ -42,9 +42,12 @@ def parse_labels(text: str, path: str = "<labels>") -> dict[str, str]:
 
 
 def rename_leaves(tree: Tree, forms: dict[str, str]) -> Tree:
-    """The tree with each leaf whose name is a label renamed to its PPDDL form."""
+    """The tree with each leaf whose name is a label renamed to its PPDDL form; a leaf with
+    no name whose model ID is a label (`<SI/>`) is named by its form."""
     def rename(node: Node) -> Node:
-        name = forms.get(node.name, node.name) if node.is_leaf else node.name
+        name = node.name
+        if node.is_leaf:
+            name = forms.get(name, name) if name else forms.get(node.tag, "")
         return Node(node.tag, node.kind, name, tuple(rename(c) for c in node.children),
                     node.attributes, node.line)
 

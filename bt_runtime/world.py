@@ -35,6 +35,9 @@ from dataclasses import dataclass, field, replace
 
 from bt_runtime.engine import (
     BUILTINS,
+    IDLE,
+    RUNNING,
+    Action,
     Engine,
     LoadError,
     Registry,
@@ -61,7 +64,7 @@ class Bound:
 
     name: str  # as registered (the PPDDL form, or a model ID)
     check: Check | None = None
-    action: StatefulAction | None = None
+    action: Action | StatefulAction | None = None
 
     @property
     def kind(self) -> str:
@@ -73,13 +76,17 @@ class Registration:
     """The leaves a world binds, by name, as BT.CPP's factory registers node types.
 
     `condition(name, check)` and `action(name, on_start, on_running, on_halted)` register
-    one name; `any_action(...)` binds every leaf that no registered name matches as an
-    action (the table world: it replays scripted states, and any action may run there).
+    one name.  A world that replays recorded states (the table world) may also bind leaves
+    it has no name for: `any_condition(check, predicates)` binds a leaf the tree declares a
+    condition, or whose name reads as an atom of one of `predicates`; `any_action(...)`
+    binds every other leaf as an action.
     """
 
     _by_key: dict[str, Bound] = field(default_factory=dict)
     _by_id: dict[str, Bound] = field(default_factory=dict)
-    _otherwise: StatefulAction | None = None
+    _any_check: Check | None = None
+    _predicates: frozenset[str] = frozenset()
+    _any_action: StatefulAction | None = None
 
     def condition(self, name: str, check: Check) -> Registration:
         return self._add(Bound(name, check=check))
@@ -88,9 +95,19 @@ class Registration:
                on_halted: Halted | None = None) -> Registration:
         return self._add(Bound(name, action=StatefulAction(on_start, on_running, on_halted)))
 
+    def sync_action(self, name: str, tick: Start) -> Registration:
+        """An action that finishes within its tick (BT.CPP's SyncActionNode): `tick(leaf)`
+        returns SUCCESS or FAILURE, never RUNNING."""
+        return self._add(Bound(name, action=Action(tick)))
+
+    def any_condition(self, check: Check, predicates: Iterable[str] = ()) -> Registration:
+        self._any_check = check
+        self._predicates = frozenset(name_key(p) for p in predicates)
+        return self
+
     def any_action(self, on_start: Start, on_running: Start,
                    on_halted: Halted | None = None) -> Registration:
-        self._otherwise = StatefulAction(on_start, on_running, on_halted)
+        self._any_action = StatefulAction(on_start, on_running, on_halted)
         return self
 
     def _add(self, bound: Bound) -> Registration:
@@ -101,18 +118,16 @@ class Registration:
         self._by_id.setdefault(model_id(bound.name), bound)
         return self
 
-    @property
-    def names(self) -> tuple[str, ...]:
-        return tuple(b.name for b in self._by_key.values())
-
     def conditions(self) -> tuple[str, ...]:
+        """The names registered as conditions, in registration order."""
         return tuple(b.name for b in self._by_key.values() if b.check is not None)
 
     def actions(self) -> tuple[str, ...]:
+        """The names registered as actions, in registration order."""
         return tuple(b.name for b in self._by_key.values() if b.action is not None)
 
     def find(self, name: str, tag: str) -> Bound | None:
-        """The registration a leaf matches: by its name, else by its model ID."""
+        """The registered name a leaf matches: by its name, else by its model ID."""
         for text in (name, tag):
             if text:
                 found = self._by_key.get(name_key(text))
@@ -120,9 +135,15 @@ class Registration:
                     return found
         return self._by_id.get(tag)
 
-    @property
-    def otherwise(self) -> StatefulAction | None:
-        return self._otherwise
+    def fallback(self, name: str, tag: str, declared: str | None) -> Bound | None:
+        """What binds a leaf no registered name matches (None: nothing does)."""
+        reads_as_atom = name_key(name or tag).split(" ", 1)[0] in self._predicates
+        if self._any_check is not None and (declared == "Condition" or
+                                            declared is None and reads_as_atom):
+            return Bound("", check=self._any_check)
+        if self._any_action is not None and declared in (None, "Action"):
+            return Bound("", action=self._any_action)
+        return None
 
 
 class World(ABC):
@@ -183,29 +204,27 @@ def bind(tree: Tree, registration: Registration, path: str = "") -> tuple[Tree, 
     declared kind differs from the registered one, is a `LoadError` naming it and its line.
     """
     guessed = set(tree.guessed)
-    per_tag: dict[str, dict[str, Bound | None]] = {}
+    per_tag: dict[str, dict[str, Bound]] = {}
     kinds: dict[str, str] = {}
     used: set[str] = set()
-    otherwise = registration.otherwise
     for _, root in tree.trees:
         for node in root.walk():
             if not node.is_leaf or node.tag in BUILTINS or node.tag == "Sleep":
                 continue
-            found = registration.find(node.name, node.tag)
-            if found is None and otherwise is None:
-                raise LoadError(_unknown(node, registration), path, node.line)
-            kind = found.kind if found is not None else "Action"
             declared = None if node.tag in guessed else node.kind
-            if declared is not None and declared != kind:
-                what = found.name if found is not None else "it"
+            found = registration.find(node.name, node.tag)
+            bound = found or registration.fallback(node.name, node.tag, declared)
+            if bound is None:
+                raise LoadError(_unknown(node, registration, declared), path, node.line)
+            if declared is not None and declared != bound.kind:
                 raise LoadError(
                     f"leaf '{node.tag}'{_named(node)} is declared {_a(declared)} in the "
-                    f"tree's TreeNodesModel, but the world binds {what} as {_a(kind)}",
-                    path, node.line)
-            if kinds.setdefault(node.tag, kind) != kind:
+                    f"tree's TreeNodesModel, but the world binds {bound.name} as "
+                    f"{_a(bound.kind)}", path, node.line)
+            if kinds.setdefault(node.tag, bound.kind) != bound.kind:
                 raise LoadError(f"leaves '{node.tag}' stand for both a condition and an "
                                 "action: give them different model IDs", path, node.line)
-            per_tag.setdefault(node.tag, {})[node.name] = found
+            per_tag.setdefault(node.tag, {})[node.name] = bound
             if found is not None:
                 used.add(found.name)
     registry = Registry()
@@ -213,33 +232,33 @@ def bind(tree: Tree, registration: Registration, path: str = "") -> tuple[Tree, 
         if kinds[tag] == "Condition":
             registry.condition(tag, _dispatch_check(by_name))
         else:
-            registry.bindings[tag] = _dispatch_action(by_name, otherwise)
+            registry.bindings[tag] = _dispatch_action(by_name)
     return _with_kinds(tree, kinds), registry, frozenset(used)
 
 
-def _dispatch_check(by_name: Mapping[str, Bound | None]) -> Check:
-    checks = {name: b.check for name, b in by_name.items() if b is not None and b.check}
-    if len(checks) == 1:
+def _dispatch_check(by_name: Mapping[str, Bound]) -> Check:
+    checks = {name: b.check for name, b in by_name.items() if b.check is not None}
+    if len(set(map(id, checks.values()))) == 1:
         return next(iter(checks.values()))
     return lambda leaf: checks[leaf.spec.name](leaf)
 
 
-def _dispatch_action(by_name: Mapping[str, Bound | None],
-                     otherwise: StatefulAction | None) -> StatefulAction:
-    actions = {name: (b.action if b is not None else otherwise) for name, b in by_name.items()}
-    if len(set(map(id, actions.values()))) == 1:
-        only = next(iter(actions.values()))
-        assert only is not None
-        return only
-    pick = {name: a for name, a in actions.items() if a is not None}
+def _dispatch_action(by_name: Mapping[str, Bound]) -> Action | StatefulAction:
+    bindings = {name: b.action for name, b in by_name.items() if b.action is not None}
+    if len(set(map(id, bindings.values()))) == 1:
+        return next(iter(bindings.values()))
+    if any(isinstance(a, Action) for a in bindings.values()):
+        raise LoadError(f"leaves of one model ID stand for different actions "
+                        f"({', '.join(sorted(bindings))}): give them model IDs of their own")
+    actions = {name: a for name, a in bindings.items() if isinstance(a, StatefulAction)}
 
     def halted(leaf: Leaf) -> None:
-        on_halted = pick[leaf.spec.name].on_halted
+        on_halted = actions[leaf.spec.name].on_halted
         if on_halted is not None:
             on_halted(leaf)
 
-    return StatefulAction(lambda leaf: pick[leaf.spec.name].on_start(leaf),
-                          lambda leaf: pick[leaf.spec.name].on_running(leaf), halted)
+    return StatefulAction(lambda leaf: actions[leaf.spec.name].on_start(leaf),
+                          lambda leaf: actions[leaf.spec.name].on_running(leaf), halted)
 
 
 def _with_kinds(tree: Tree, kinds: Mapping[str, str]) -> Tree:
@@ -255,12 +274,13 @@ def _with_kinds(tree: Tree, kinds: Mapping[str, str]) -> Tree:
                    guessed=())
 
 
-def _unknown(node: Node, registration: Registration) -> str:
+def _unknown(node: Node, registration: Registration, declared: str | None) -> str:
     def listed(names: Iterable[str]) -> str:
         names = list(names)
         return ", ".join(names[:12]) + (f" and {len(names) - 12} more" if len(names) > 12
                                         else "") if names else "none"
-    return (f"leaf '{node.tag}'{_named(node)} is not registered by this world: it binds "
+    said = f"{_a(declared)} " if declared else ""
+    return (f"{said}leaf '{node.tag}'{_named(node)} is not registered by this world: it binds "
             f"the conditions {listed(registration.conditions())} and the actions "
             f"{listed(registration.actions())} (by name or model ID; map other names "
             "with --labels)")
@@ -275,31 +295,55 @@ def _a(kind: str) -> str:
 
 
 def simulate(tree: Tree, world: World, *, hz: float = 10.0, max_ticks: int | None = None,
-             path: str = "") -> tuple[list[Step], Engine]:
-    """Bind `tree` in `world`, tick it until the world is over (or `max_ticks`), halt it."""
-    engine = start(tree, world, hz=hz, path=path)
-    return run(engine, world, max_ticks), engine
+             until_done: bool = False, record: bool = True, path: str = "",
+             registration: Registration | None = None) -> tuple[list[Step], Engine]:
+    """Bind `tree` in `world`, tick it until the world is over (or `max_ticks`, or with
+    `until_done` until the tree finishes), then halt it.  Without `record` no step is kept
+    and no trace is made (a study's lean run).  `registration` replaces the world's own
+    (a robot with leaves of its own besides the world's: the world's, extended)."""
+    engine = start(tree, world, hz=hz, path=path, trace=record, registration=registration)
+    return run(engine, world, max_ticks=max_ticks, until_done=until_done,
+               record=record), engine
 
 
-def start(tree: Tree, world: World, *, hz: float = 10.0, path: str = "") -> Engine:
+def start(tree: Tree, world: World, *, hz: float = 10.0, path: str = "",
+          trace: bool = True, registration: Registration | None = None) -> Engine:
     """An engine running `tree`, bound to `world`'s registration (not yet ticked)."""
-    resolved, registry, used = bind(tree, world.registration(), path)
+    resolved, registry, used = bind(tree, registration or world.registration(), path)
     world.bound(used)
-    return Engine(resolved, registry, hz=hz, path=path)
+    return Engine(resolved, registry, hz=hz, path=path, trace=trace)
 
 
-def run(engine: Engine, world: World, max_ticks: int | None = None) -> list[Step]:
-    """Tick an engine bound to `world` (by `start`) until the world is over."""
+def idle(world: World, hz: float = 10.0, max_ticks: int | None = None) -> list[Step]:
+    """Run `world` with no tree (a robot present and inactive: a study's control) until it
+    is over, one `Step` per tick with no action and the status IDLE."""
     steps: list[Step] = []
-    running = True
+    period, running = 1.0 / hz, True
     while running and (max_ticks is None or len(steps) < max_ticks):
-        atoms = world.observe()
+        atoms, tick = world.observe(), len(steps)
+        steps.append(Step(tick, tick * period, atoms, (), IDLE,
+                          TickRecord(tick, tick * period, IDLE, ()), world.state()))
+        running = world.advance(period)
+    return steps
+
+
+def run(engine: Engine, world: World, *, max_ticks: int | None = None,
+        until_done: bool = False, record: bool = True) -> list[Step]:
+    """Tick an engine bound to `world` (by `start`) until the world is over, as
+    `simulate` does; the engine's `last` is the root's status at the last tick."""
+    steps: list[Step] = []
+    ticks = 0
+    while max_ticks is None or ticks < max_ticks:
+        atoms = world.observe() if record else ()
         status = engine.tick()
-        actions = tuple(dict.fromkeys(leaf.name or leaf.model_id  # what the robot did:
-                                      for leaf in engine.ticked_actions()  # not BT.CPP's
-                                      if leaf.model_id not in BUILTINS))  # AlwaysSuccess
-        steps.append(Step(engine.ticks - 1, engine.now - engine.period, atoms, actions,
-                          status, engine.record(status), world.state()))
-        running = world.advance(engine.period)
+        ticks += 1
+        if record:
+            actions = tuple(dict.fromkeys(leaf.name or leaf.model_id  # what the robot did:
+                                          for leaf in engine.ticked_actions()  # not BT.CPP's
+                                          if leaf.model_id not in BUILTINS))  # AlwaysSuccess
+            steps.append(Step(engine.ticks - 1, engine.now - engine.period, atoms, actions,
+                              status, engine.record(status), world.state()))
+        if until_done and status is not RUNNING or not world.advance(engine.period):
+            break
     engine.halt()
     return steps

@@ -40,11 +40,10 @@ from typing import Any
 
 import numpy as np
 
-from bt_runtime.engine import Engine
-from bt_runtime.mocks import run
 from bt_runtime.mocks.aba import CORRECT, PRAISE, SD, START, World, behaviour_label, sessions
-from bt_runtime.mocks.table import TableMock
+from bt_runtime.mocks.table import TableWorld
 from bt_runtime.spec import Tree
+from bt_runtime.world import simulate
 from bt_study.errors import StudyError
 from bt_synth import fit as fitting
 from bt_synth import pipeline
@@ -208,8 +207,7 @@ def tree_choices(tree: Tree, states: Sequence[Sequence[str]]) -> list[str]:
     """The behaviour the tree ticks in each state (`NONE` where it ticks none)."""
     if not states:
         return []
-    mock = TableMock([tuple(s) for s in states])
-    steps = run(Engine(tree, mock.registry(tree), trace=True), mock)
+    steps, _ = simulate(tree, TableWorld([tuple(s) for s in states]))
     return [behaviour_of_action(s.actions[0]) if s.actions else NONE for s in steps]
 
 

@@ -37,11 +37,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from bt_runtime.engine import Engine
 from bt_runtime.mocks.gobot import Carry, GobotWorld
 from bt_runtime.mocks.gobot_config import World
 from bt_runtime.mocks.gobot_population import Child, sample_child
 from bt_runtime.spec import Tree
+from bt_runtime.world import start
 from bt_study.design import Progress, StudyPlan, no_progress, plan_study
 from bt_study.errors import StudyError
 from bt_study.gobot_measures import PhaseMeasures, run_phase
@@ -83,13 +83,12 @@ PAPER_RESULTS: dict[str, dict[str, Any]] = {
 
 @dataclass(frozen=True, slots=True)
 class Condition:
-    """One condition of the study: its name, its tree (None: the robot inactive), where the
-    tree came from, and the label map its leaves are read through."""
+    """One condition of the study: its name, its tree (None: the robot inactive; its leaves
+    named through any label map already), and where the tree came from."""
 
     name: str
     tree: Tree | None
     source: str = ""
-    labels: tuple[tuple[str, str], ...] = ()
     nodes: int | None = None
 
 
@@ -147,9 +146,8 @@ def check_conditions(conditions: Sequence[Condition], world: World) -> None:
             raise StudyError(f"condition {c.name} has no tree")
         if c.tree is not None:  # bind now, so that a bad leaf fails before minutes of work
             probe = GobotWorld(world, sample_child(world, np.random.default_rng(0)),
-                               np.random.default_rng(0), seconds=0.1, labels=dict(c.labels),
-                               path=c.source)
-            Engine(c.tree, probe.registry(c.tree), path=c.source)
+                               np.random.default_rng(0), seconds=0.1, path=c.source)
+            start(c.tree, probe, path=c.source)
 
 
 # ---------------------------------------------------------------- the study
@@ -187,7 +185,7 @@ def run_sessions(conditions: Sequence[Condition], world: World, *, participants:
         for name, rng in zip(order, stream.spawn(len(order))):
             c = by_name[name]
             phase = run_phase(c.tree, world, assignment.participant, rng, seconds, hz,
-                              labels=dict(c.labels), path=c.source, carry=carry)
+                              path=c.source, carry=carry)
             phases[name] = phase.measures
             carry = None if fresh else phase.run.end
             done += 1

@@ -50,12 +50,12 @@ from typing import Any
 
 import numpy as np
 
-from bt_runtime.engine import Engine, Leaf, LoadError
-from bt_runtime.mocks import run as tick_all
+from bt_runtime.engine import Leaf
 from bt_runtime.mocks.gobot import MOTIONS, ZONES, GobotRun, GobotWorld
 from bt_runtime.mocks.gobot_config import World
 from bt_runtime.mocks.gobot_population import Child, sample_child
 from bt_runtime.spec import Node, Tree, control, leaf, model_id, to_xml
+from bt_runtime.world import simulate
 from bt_study.design import Progress, StudyPlan, no_progress, plan_study, sample_participants
 from bt_study.errors import StudyError
 from bt_study.gobot import CONTROL, COUNTS, MANUAL, MEASURES, PAPER_CONDITIONS, SYNTHESIZED, plan
@@ -227,30 +227,28 @@ def record_sessions(trees: Mapping[str, Tree | None], world: World, design: Stud
 PICK = "RandomPick"
 
 
-def random_robot(actions: Sequence[str]) -> tuple[Tree, Tree]:
+def random_robot(actions: Sequence[str]) -> Tree:
     """A tree that takes one of `actions` (PPDDL forms) at random at every decision: a
-    fallback over (pick i → action i), and the tree of the actions alone (for the world's
-    bindings).  Pick 0 is ticked first at every decision and draws the choice."""
+    fallback over (pick i → action i).  Pick 0 is ticked first at every decision and draws
+    the choice."""
     leaves = [leaf("Action", model_id(a), a) for a in actions]
     picks = [Node(PICK, "Condition", str(i)) for i in range(len(actions))]
     root = control("Fallback", *(control("Sequence", p, a) for p, a in zip(picks, leaves)))
     models = tuple(sorted({(x.tag, x.kind) for x in leaves + picks}))
-    return (Tree((("RandomRobot", root),), "RandomRobot", models),
-            Tree((("Actions", control("Sequence", *leaves)),), "Actions",
-                 tuple(sorted({(x.tag, x.kind) for x in leaves}))))
+    return Tree((("RandomRobot", root),), "RandomRobot", models)
 
 
 def run_random(actions: Sequence[str], world: World, child: Child,
                rng: np.random.Generator, picks: np.random.Generator, seconds: float,
                hz: float) -> GobotRun:
     """One phase of the random robot: the world draws from `rng`, the robot from `picks`."""
-    tree, bound = random_robot(actions)
+    tree = random_robot(actions)
     mock = GobotWorld(world, child, rng, seconds=seconds, hz=hz)
-    try:
-        registry = mock.registry(bound)
-    except LoadError as error:
-        raise StudyError(f"the random robot cannot run every action of the model: "
-                         f"{error}") from None
+    registration = mock.registration()
+    unknown = [a for a in actions if registration.find(a, "") is None]
+    if unknown:
+        raise StudyError(f"the random robot cannot run every action of the model: the "
+                         f"GoBot world has no {', '.join(unknown)}")
     choice = [0]
 
     def pick(node: Leaf) -> bool:
@@ -259,9 +257,8 @@ def run_random(actions: Sequence[str], world: World, child: Child,
             choice[0] = int(picks.integers(len(actions)))
         return i == choice[0]
 
-    registry.condition(PICK, pick)
-    engine = Engine(tree, registry, hz=hz)
-    steps = tick_all(engine, mock)
+    registration.condition(PICK, pick)
+    steps, _ = simulate(tree, mock, hz=hz, registration=registration)
     return GobotRun(tuple(steps), world, child, hz, seconds, mock.kid.steps, mock.carry())
 
 

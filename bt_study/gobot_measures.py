@@ -13,7 +13,7 @@ near* the robot: seconds at social-interaction distance or closer (<= 1.83 m, §
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -94,10 +94,10 @@ def measure(run: GobotRun) -> PhaseMeasures:
 
 def run_phase(tree: Tree | None, world: World, child: Child, rng: np.random.Generator,
               seconds: float = 300.0, hz: float = 10.0, *,
-              labels: Mapping[str, str] | None = None, path: str = "",
+              path: str = "",
               carry: Carry | None = None) -> Phase:
     """Run one phase (`tree` None: the robot present and inactive) and measure it; from
     where the previous phase of the session left robot and child, if `carry` says."""
-    run = simulate_gobot(tree, world, child, rng, seconds=seconds, hz=hz, labels=labels,
-                         path=path, carry=carry)
+    run = simulate_gobot(tree, world, child, rng, seconds=seconds, hz=hz, path=path,
+                         carry=carry)
     return Phase(run, measure(run))

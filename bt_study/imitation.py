@@ -25,12 +25,12 @@ from typing import Any
 
 import numpy as np
 
-from bt_runtime.mocks import simulate
 from bt_runtime.mocks.imitation import child as kid
 from bt_runtime.mocks.imitation.grader import GESTURES
 from bt_runtime.mocks.imitation.pilot import run_pilot
 from bt_runtime.mocks.imitation.world import ImitationWorld, draw_child
 from bt_runtime.spec import Tree
+from bt_runtime.world import simulate
 from bt_study.design import Progress, no_progress
 from bt_study.errors import StudyError
 from btsynth.precision import json_text

@@ -30,7 +30,7 @@ import numpy as np
 
 from bt_runtime.mocks.nao_prompting import NaoPromptingMock, run
 from bt_runtime.mocks.nao_session import session_tree
-from bt_runtime.mocks.nao_world import TASKS, Profile, World
+from bt_runtime.mocks.nao_world import TASKS, Profile, World, load_world
 from bt_runtime.spec import Tree, from_xml
 from bt_study.design import Progress, no_progress
 from btsynth.precision import json_text
@@ -58,7 +58,7 @@ def study(prompting_xml: str, session_xml: str, world_toml: str, *, children: in
     """Run the study from the three files' texts (see the module docstring)."""
     prompting = from_xml(prompting_xml, paths[0])
     session = from_xml(session_xml, paths[1])
-    world = World.from_toml(world_toml, paths[2])
+    world = load_world(world_toml, paths[2])
     return study_trees(prompting, session, world, children=children, seed=seed,
                        profiles=profiles)
 

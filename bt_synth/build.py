@@ -32,7 +32,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from bt_runtime.spec import (
-    BUILTIN_LEAVES, RUNNING, Node, Tree, TreeError, control, leaf, model_id, select_all,
+    BUILTIN_LEAVES,
+    RUNNING,
+    Node,
+    Tree,
+    TreeError,
+    control,
+    leaf,
+    model_id,
+    select_all,
 )
 from bt_synth import packed
 from bt_synth.errors import VerificationError

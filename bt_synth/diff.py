@@ -20,7 +20,6 @@ from bt_runtime.spec import BUILTIN_LEAVES, Node, Tree, model_id, select
 from bt_synth.mdp import MDP
 from bt_synth.solve import Solution, evaluate_policy
 
-
 # ---------------------------------------------------------------- structure
 
 

@@ -20,14 +20,42 @@ from fractions import Fraction
 from functools import cached_property
 from typing import TypeAlias
 
-from ppddl.ast import (
-    Action, And, Arithmetic, AtMostOnce, Atom, Comparison, Conjunction, Constant, Constraint,
-    ConstraintAnd, ConstraintForall, Delete, Domain, Effect, Equals, Exists, Expression,
-    FluentValue, Forall, ForallEffect, Formula, FunctionTerm, Imply, Not, Or, Probabilistic,
-    Problem, Term, Typed, Update, Variable, When,
-)
 from bt_synth.errors import GroundingError
 from bt_synth.options import DEFAULT, GoalMode, Options, Semantics
+from ppddl.ast import (
+    Action,
+    And,
+    Arithmetic,
+    AtMostOnce,
+    Atom,
+    Comparison,
+    Conjunction,
+    Constant,
+    Constraint,
+    ConstraintAnd,
+    ConstraintForall,
+    Delete,
+    Domain,
+    Effect,
+    Equals,
+    Exists,
+    Expression,
+    FluentValue,
+    Forall,
+    ForallEffect,
+    Formula,
+    FunctionTerm,
+    Imply,
+    Not,
+    Or,
+    Probabilistic,
+    Problem,
+    Term,
+    Typed,
+    Update,
+    Variable,
+    When,
+)
 from ppddl.check import arithmetic
 from ppddl.printer import print_expression
 

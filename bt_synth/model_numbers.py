@@ -21,12 +21,28 @@ from fractions import Fraction
 
 from bt_synth.errors import ModelError
 from bt_synth.ground import (
-    Add, Both, Chance, Del, Gain, GroundEffect, Grounding, If, holds,
+    Add,
+    Both,
+    Chance,
+    Del,
+    Gain,
+    GroundEffect,
+    Grounding,
+    If,
+    holds,
 )
 from bt_synth.transitions import Transitions
 from ppddl.ast import (
-    Conjunction, Domain, Effect, FluentValue, ForallEffect, Probabilistic, Problem, Span,
-    Update, When,
+    Conjunction,
+    Domain,
+    Effect,
+    FluentValue,
+    ForallEffect,
+    Probabilistic,
+    Problem,
+    Span,
+    Update,
+    When,
 )
 from ppddl.printer import number as canonical
 

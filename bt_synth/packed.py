@@ -24,7 +24,16 @@ from typing import Any
 import numpy as np
 
 from bt_synth.ground import (
-    AllOf, AnyOf, Both, Chance, Cond, Const, GroundEffect, Grounding, If, Lit,
+    AllOf,
+    AnyOf,
+    Both,
+    Chance,
+    Cond,
+    Const,
+    GroundEffect,
+    Grounding,
+    If,
+    Lit,
 )
 from bt_synth.transitions import Compiled, Transitions
 

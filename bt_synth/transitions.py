@@ -11,7 +11,15 @@ from __future__ import annotations
 
 from bt_synth.errors import GroundingError
 from bt_synth.ground import (
-    AllOf, Cond, GroundAction, Grounding, Lit, Outcome, holds, literal_masks, outcomes,
+    AllOf,
+    Cond,
+    GroundAction,
+    Grounding,
+    Lit,
+    Outcome,
+    holds,
+    literal_masks,
+    outcomes,
     state_independent,
 )
 

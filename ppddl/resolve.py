@@ -20,8 +20,21 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 from ppddl.ast import (
-    AtMostOnce, Atom, Conjunction, Constraint, ConstraintAnd, ConstraintForall, Definition,
-    Delete, Domain, Effect, FluentValue, ForallEffect, Probabilistic, Problem, When,
+    AtMostOnce,
+    Atom,
+    Conjunction,
+    Constraint,
+    ConstraintAnd,
+    ConstraintForall,
+    Definition,
+    Delete,
+    Domain,
+    Effect,
+    FluentValue,
+    ForallEffect,
+    Probabilistic,
+    Problem,
+    When,
 )
 from ppddl.check import Report, check_domain, check_problem
 from ppddl.dialect import STRICT, Dialect

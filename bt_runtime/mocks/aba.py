@@ -19,25 +19,18 @@ for silence).  All randomness comes from the one `numpy.random.Generator` passed
 
 from __future__ import annotations
 
-import re
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
-from importlib.resources import files
 from typing import Any
 
 import numpy as np
 
-from bt_runtime.spec import TreeError
+from bt_runtime.parameters import Parameters, Source, defaults_text, load
 
 DEFAULTS_NAME = "aba_world.toml"
 CORRECT, INCORRECT, SILENT = "correct", "incorrect", "silent"
 START, SD, PRAISE = "start", "sd", "praise"
 TRIALS_PER_SESSION = 9  # §III.C; the model's trial counter t0-t9 is written for it
-
-
-class WorldError(TreeError):
-    """An ABA world file that cannot be used; the message names the key."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -90,110 +83,72 @@ class World:
         }
 
 
+def defaults() -> Source:
+    """The documented defaults (package data beside this module)."""
+    return Source(defaults_text("bt_runtime.mocks", DEFAULTS_NAME),
+                  f"bt_runtime/mocks/{DEFAULTS_NAME}")
+
+
 def default_world_text() -> str:
     """The documented defaults, as TOML text."""
-    return files("bt_runtime.mocks").joinpath(DEFAULTS_NAME).read_text(encoding="utf-8")
+    return defaults().text
+
+
+FREE = frozenset({("child", "sd"), ("child", "prompt"), ("child", "confusion")})
+"""Tables keyed by emotion: their keys are checked against `session.emotions` instead."""
 
 
 def load_world(text: str | None = None, path: str = "<world>") -> World:
     """The defaults, with the TOML `text` (any subset of their keys) merged over them."""
-    data = tomllib.loads(default_world_text())
-    if text is not None:
-        try:
-            override = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as error:
-            line = re.search(r"line (\d+)", str(error))
-            raise WorldError(f"not TOML: {error}", path,
-                             int(line.group(1)) if line else None) from None
-        _check_keys(override, data, (), path)
-        data = _merge(data, override)
-    return _build(data, path if text is not None else DEFAULTS_NAME)
+    return _build(load(defaults(), None if text is None else Source(text, path), free=FREE))
 
 
-def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
-    out = dict(base)
-    for key, value in over.items():
-        out[key] = _merge(base[key], value) if isinstance(value, dict) and \
-            isinstance(base.get(key), dict) else value
-    return out
-
-
-FREE = {("child", "sd"), ("child", "prompt"), ("child", "confusion")}
-"""Tables keyed by emotion: their keys are checked against `session.emotions` instead."""
-
-
-def _check_keys(over: dict[str, Any], like: dict[str, Any], where: tuple[str, ...],
-                path: str) -> None:
-    if where in FREE:
-        return
-    for key, value in over.items():
-        if key not in like:
-            raise WorldError(f"unknown key {'.'.join(where + (key,))} (known here: "
-                             f"{', '.join(sorted(like))})", path)
-        if isinstance(value, dict) and isinstance(like[key], dict):
-            _check_keys(value, like[key], where + (key,), path)
-
-
-def _number(data: Mapping[str, Any], key: str, name: str, path: str,
-            low: float = 0.0, high: float = 1.0) -> float:
-    value = data.get(key)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or \
-            not low <= float(value) <= high:
-        raise WorldError(f"{name}.{key} must be a number from {low:g} to {high:g}, not "
-                         f"{value!r}", path)
-    return float(value)
-
-
-def _answer(data: Any, name: str, path: str) -> Answer:
-    if not isinstance(data, dict):
-        raise WorldError(f"{name} must be a table with correct and silent", path)
-    answer = Answer(_number(data, "correct", name, path), _number(data, "silent", name, path))
+def _answer(p: Parameters, name: str) -> Answer:
+    p.table(name)
+    answer = Answer(p.probability(f"{name}.correct"), p.probability(f"{name}.silent"))
     if answer.incorrect < -1e-12:
-        raise WorldError(f"{name}: correct + silent is {answer.correct + answer.silent:g}, "
-                         "more than 1", path)
+        raise p.error(name, f"has correct + silent = {answer.correct + answer.silent:g}, "
+                            "more than 1")
     return answer
 
 
-def _build(data: dict[str, Any], path: str) -> World:
-    session, child, therapist = data["session"], data["child"], data["therapist"]
-    emotions = session.get("emotions")
+def _build(p: Parameters) -> World:
+    emotions = p.value("session.emotions")
     if not isinstance(emotions, list) or len(emotions) < 2 or \
             not all(isinstance(e, str) and e for e in emotions) or \
             len(set(emotions)) != len(emotions):
-        raise WorldError("session.emotions must list two or more different names", path)
-    per = int(_number(session, "emotions_per_session", "session", path, 1, len(emotions)))
-    presentations = int(_number(session, "presentations", "session", path, 1, 100))
+        raise p.error("session.emotions", "must list two or more different names")
+    per = p.integer("session.emotions_per_session", low=1, high=len(emotions))
+    presentations = p.integer("session.presentations", low=1, high=100)
     if per * presentations != TRIALS_PER_SESSION:
-        raise WorldError(f"session: {per} emotions × {presentations} presentations is not "
-                         f"the {TRIALS_PER_SESSION} trials of a session (§III.C) that "
-                         "domains/aba_trial.ppddl counts", path)
-    max_prompts = int(_number(session, "max_prompts", "session", path, 3, 3))
+        raise p.error("session.presentations",
+                      f"× session.emotions_per_session is {per * presentations}, not the "
+                      f"{TRIALS_PER_SESSION} trials of a session (§III.C) that "
+                      "domains/aba_trial.ppddl counts")
+    max_prompts = p.integer("session.max_prompts", low=3, high=3)
     tables = {}
     for key in ("sd", "prompt"):
-        table = child.get(key, {})
-        missing = [e for e in emotions if e not in table]
+        missing = [e for e in emotions if e not in p.table(f"child.{key}")]
         if missing:
-            raise WorldError(f"child.{key} has no entry for {', '.join(missing)}", path)
-        tables[key] = {e: _answer(table[e], f"child.{key}.{e}", path) for e in emotions}
+            raise p.error(f"child.{key}", f"has no entry for {', '.join(missing)}")
+        tables[key] = {e: _answer(p, f"child.{key}.{e}") for e in emotions}
     confusion: dict[str, dict[str, float]] = {}
+    given = p.table("child.confusion")
     for e in emotions:
         weights = {w: 1.0 for w in emotions if w != e}
-        for word, weight in child.get("confusion", {}).get(e, {}).items():
+        for word in given.get(e, {}):
             if word not in weights:
-                raise WorldError(f"child.confusion.{e}.{word}: not another emotion", path)
-            weights[word] = _number({"w": weight}, "w", f"child.confusion.{e}.{word}", path,
-                                    0.0, 1e6)
+                raise p.error(f"child.confusion.{e}.{word}", "is not another emotion")
+            weights[word] = p.number(f"child.confusion.{e}.{word}", low=0.0, high=1e6)
         if sum(weights.values()) <= 0:
-            raise WorldError(f"child.confusion.{e}: every weight is 0", path)
+            raise p.error(f"child.confusion.{e}", "has every weight 0")
         confusion[e] = weights
-    rates = [_number(therapist, k, "therapist", path)
+    rates = [p.probability(f"therapist.{k}")
              for k in ("missed_praise", "praise_error", "wrong_prompt")]
     if rates[1] + rates[2] > 1:
-        raise WorldError("therapist: praise_error + wrong_prompt is more than 1", path)
+        raise p.error("therapist.wrong_prompt", "+ therapist.praise_error is more than 1")
     return World(tuple(emotions), per, presentations, max_prompts, tables["sd"],
-                 tables["prompt"], _answer(child.get("wrong_prompt"), "child.wrong_prompt",
-                                           path),
-                 confusion, *rates)
+                 tables["prompt"], _answer(p, "child.wrong_prompt"), confusion, *rates)
 
 
 # ---------------------------------------------------------------- the session

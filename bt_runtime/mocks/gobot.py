@@ -41,32 +41,19 @@ and `(turn-away)` (turn in place, away from the nearest thing ahead).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TypeVar
 
 import numpy as np
 
-from bt_runtime.engine import (
-    BUILTINS,
-    IDLE,
-    RUNNING,
-    SUCCESS,
-    Engine,
-    Leaf,
-    LoadError,
-    Registry,
-    Status,
-    TickRecord,
-)
-from bt_runtime.mocks import run
+from bt_runtime.engine import RUNNING, SUCCESS, Leaf, LoadError, Status
 from bt_runtime.mocks.gobot_child import ChildModel
 from bt_runtime.mocks.gobot_config import STIMULI, World
 from bt_runtime.mocks.gobot_population import Child
 from bt_runtime.mocks.gobot_space import Draws, Floor, Gap, circle_gap, wrap
-from bt_runtime.mocks.table import atom_key
-from bt_runtime.spec import Tree, model_id
-from bt_runtime.world import Step
+from bt_runtime.spec import Tree
+from bt_runtime.world import Registration, Step, idle, simulate
+from bt_runtime.world import World as WorldProtocol
 
 ZONES = ("(infant-robot-distance direct-social-interaction)",
          "(infant-robot-distance social-interaction)", "(infant-robot-distance solitary-play)")
@@ -92,8 +79,6 @@ ACTIONS: dict[str, tuple[str | None, tuple[bool, bool, bool]]] = {  # name → E
 }
 Cues = tuple[bool, bool, bool]
 Effect = tuple[str | None, Cues]  # an action's drive and cues
-_FORMS = {atom_key(form): form for form in CONDITIONS + tuple(f"({a})" for a in ACTIONS)}
-_IDS = {model_id(form): form for form in _FORMS.values()}
 
 
 def zone_of(distance: float, dsi: float, sp: float) -> int:
@@ -109,31 +94,6 @@ def motion_of(before: tuple[float, float], now: tuple[float, float],
         return STILL
     toward = dx * (robot[0] - before[0]) + dy * (robot[1] - before[1])
     return TOWARD if toward > 0 else AWAY
-
-
-def meaning(name: str, tag: str, labels: Mapping[str, str]) -> str | None:
-    """The PPDDL form a leaf stands for: its name, else its model ID, through `labels`."""
-    for text in (name, tag):
-        if text:
-            for candidate in (labels.get(text, text), text):
-                form = _FORMS.get(atom_key(candidate))
-                if form is not None:
-                    return form
-    return _IDS.get(tag) or _IDS.get(model_id(labels.get(tag, tag)))
-
-
-T = TypeVar("T")
-
-
-def _by_name(table: Mapping[str, Callable[[Leaf], T]]) -> Callable[[Leaf], T]:
-    """A binding for one model ID whose leaves differ by name."""
-    def pick(leaf: Leaf) -> T:
-        return table[leaf.spec.name](leaf)
-    return pick
-
-
-def _const(form: str) -> Callable[[Leaf], str]:
-    return lambda leaf: form
 
 
 @dataclass(frozen=True, slots=True)
@@ -152,17 +112,16 @@ class Carry:
                 "habituation": [round(v, 6) for v in self.habituation]}
 
 
-class GobotWorld:
-    """The GoBot world as a mock: `registry`, `observe`, `state`, `advance`."""
+class GobotWorld(WorldProtocol):
+    """The GoBot world (`bt_runtime.world.World`): the room, the robot, the child."""
 
     def __init__(self, world: World, child: Child, rng: np.random.Generator, *,
-                 seconds: float = 300.0, hz: float = 10.0,
-                 labels: Mapping[str, str] | None = None, path: str = "",
+                 seconds: float = 300.0, hz: float = 10.0, path: str = "",
                  carry: Carry | None = None) -> None:
         if not seconds > 0 or not hz > 0:
             raise LoadError(f"a run needs a positive duration and rate, not {seconds} s at "
                             f"{hz} Hz", path)
-        self.world, self.child, self.labels, self.path = world, child, dict(labels or {}), path
+        self.world, self.child, self.path = world, child, path
         self.hz, self.ticks = hz, max(1, round(seconds * hz))
         self.tick = 0
         self.floor = Floor(world)
@@ -197,43 +156,24 @@ class GobotWorld:
         self._track_now()
         self._sense()
 
-    # ---------------------------------------------------------------- the Mock protocol
+    # ---------------------------------------------------------------- the world protocol
 
-    def registry(self, tree: Tree) -> Registry:
-        """Bind every leaf of `tree` by what it stands for; an unknown leaf is an error."""
-        by_tag: dict[str, dict[str, str]] = {}
-        for _, root in tree.trees:
-            for node in root.walk():
-                if not node.is_leaf or node.tag in BUILTINS:
-                    continue
-                form = meaning(node.name, node.tag, self.labels)
-                if form is None:
-                    raise LoadError(
-                        f"leaf '{node.tag}'{f' ({node.name})' if node.name else ''} means "
-                        f"nothing in the GoBot world: conditions are {', '.join(CONDITIONS)}; "
-                        f"actions are {', '.join(f'({a})' for a in ACTIONS)} (by name or "
-                        f"model ID, or through a label map)", self.path, node.line)
-                is_condition = form in CONDITIONS
-                if is_condition != (node.kind == "Condition"):
-                    declared = "an Action" if node.kind == "Action" else "a Condition"
-                    real = "a condition" if is_condition else "an action"
-                    raise LoadError(f"leaf '{node.tag}' is {declared}, but {form} is {real}",
-                                    self.path, node.line)
-                by_tag.setdefault(node.tag, {})[node.name] = form
-        registry = Registry()
-        for tag, forms in by_tag.items():
-            if OBSTACLE_AHEAD in forms.values() and not self._reads_lidar:
-                self._reads_lidar = True
-                self._scan_now()
-                self._sense()
-            first = next(iter(forms.values()))
-            if first in CONDITIONS:
-                checks = {name: self._check(form) for name, form in forms.items()}
-                registry.condition(tag, checks[next(iter(forms))] if len(checks) == 1
-                                   else _by_name(checks))
-            else:
-                self._bind(registry, tag, _by_name({n: _const(f) for n, f in forms.items()}))
-        return registry
+    def registration(self) -> Registration:
+        """The sensed atoms as conditions (the zones, the motions, the LIDAR's obstacle);
+        the paper's eight actions and the baseline's two as actions."""
+        registration = Registration()
+        for form in CONDITIONS:
+            registration.condition(form, self._check(form))
+        for name in ACTIONS:
+            self._bind(registration, name)
+        return registration
+
+    def bound(self, names: frozenset[str]) -> None:
+        """A tree that reads `(obstacle-ahead)` gets the LIDAR's reading as an atom."""
+        if OBSTACLE_AHEAD in names and not self._reads_lidar:
+            self._reads_lidar = True
+            self._scan_now()
+            self._sense()
 
     def observe(self) -> tuple[str, ...]:
         return self._atoms
@@ -288,12 +228,11 @@ class GobotWorld:
             return lambda leaf: self.motion == motion
         return lambda leaf: self.obstacle_ahead
 
-    def _bind(self, registry: Registry, tag: str, which: Callable[[Leaf], str]) -> None:
+    def _bind(self, registration: Registration, name: str) -> None:
         hz = self.hz
         durations = dict(self.world.durations)
 
         def start(leaf: Leaf) -> Status:
-            name = which(leaf)[1:-1]
             effect = ACTIONS[name]
             ticks = max(1, round(durations[name] * hz))
             self._now[leaf.uid] = effect
@@ -316,7 +255,7 @@ class GobotWorld:
             self._now.pop(leaf.uid, None)
             self._effective = False
 
-        registry.stateful_action(tag, start, running, halted)
+        registration.action(f"({name})", start, running, halted)
 
     def _effects(self) -> None:
         """The drive and cues of this tick: drives ticked now (the last one wins), cues of
@@ -451,23 +390,10 @@ class GobotRun:
 
 
 def simulate_gobot(tree: Tree | None, world: World, child: Child, rng: np.random.Generator,
-                   *, seconds: float = 300.0, hz: float = 10.0,
-                   labels: Mapping[str, str] | None = None, path: str = "",
+                   *, seconds: float = 300.0, hz: float = 10.0, path: str = "",
                    carry: Carry | None = None) -> GobotRun:
     """Run `tree` (None: the robot present and inactive) for `seconds` at `hz`, from
     `carry` (where a previous phase left robot and child) if given."""
-    mock = GobotWorld(world, child, rng, seconds=seconds, hz=hz, labels=labels, path=path,
-                      carry=carry)
-    if tree is not None:
-        engine = Engine(tree, mock.registry(tree), hz=hz, path=path)
-        steps = run(engine, mock)
-    else:
-        steps = []
-        period, running = 1.0 / hz, True
-        while running:
-            atoms = mock.observe()
-            time = mock.tick * period
-            steps.append(Step(mock.tick, time, atoms, (), IDLE,
-                              TickRecord(mock.tick, time, IDLE, ()), mock.state()))
-            running = mock.advance(period)
+    mock = GobotWorld(world, child, rng, seconds=seconds, hz=hz, path=path, carry=carry)
+    steps = idle(mock, hz) if tree is None else simulate(tree, mock, hz=hz, path=path)[0]
     return GobotRun(tuple(steps), world, child, hz, seconds, mock.kid.steps, mock.carry())

@@ -9,20 +9,13 @@ the file, the line and the key.  The children are in `gobot_population`.
 from __future__ import annotations
 
 import math
-import re
-import tomllib
 from dataclasses import asdict, dataclass, fields
-from importlib.resources import files
 from typing import Any
 
-from bt_runtime.spec import TreeError
+from bt_runtime.parameters import Parameters, Source, WorldError, defaults_text, load
 
 DEFAULTS_NAME = "gobot_world.toml"
 STIMULI = ("bubbles", "lights", "sounds")
-
-
-class WorldError(TreeError):
-    """A bad world file or child description; `str()` is `path:line: error: message`."""
 
 
 # ---------------------------------------------------------------- the parameters
@@ -164,121 +157,23 @@ def _lists(value: object) -> object:
 # ---------------------------------------------------------------- reading and checking
 
 
+def defaults() -> Source:
+    """The documented defaults, as TOML text (package data beside this module)."""
+    return Source(defaults_text("bt_runtime.mocks", DEFAULTS_NAME),
+                  f"bt_runtime/mocks/{DEFAULTS_NAME}")
+
+
 def default_world_text() -> str:
     """The documented defaults, as TOML text."""
-    return files("bt_runtime.mocks").joinpath(DEFAULTS_NAME).read_text(encoding="utf-8")
+    return defaults().text
 
 
 def load_world(text: str | None = None, path: str = "<world>") -> World:
     """The defaults, with the TOML `text` (any subset of their keys) merged over them."""
-    defaults = tomllib.loads(default_world_text())
-    merged = defaults
-    if text is not None:
-        try:
-            override = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as error:
-            line = re.search(r"line (\d+)", str(error))
-            raise WorldError(f"not TOML: {error}", path,
-                             int(line.group(1)) if line else None) from None
-        _check(override, defaults, (), text, path)
-        merged = _merge(defaults, override)
-    world = _build(merged)
-    _check_sense(world, text or "", path if text is not None else DEFAULTS_NAME)
+    params = load(defaults(), None if text is None else Source(text, path))
+    world = _build(dict(params.data))
+    _check_sense(world, params)
     return world
-
-
-def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
-    out = dict(base)
-    for key, value in over.items():
-        if isinstance(value, dict) and isinstance(base.get(key), dict):
-            out[key] = _merge(base[key], value)
-        else:
-            out[key] = value
-    return out
-
-
-def _check(over: dict[str, Any], like: dict[str, Any], where: tuple[str, ...], text: str,
-           path: str) -> None:
-    """Every key of `over` exists in `like`, with a value of the same shape."""
-    for key, value in over.items():
-        name = ".".join(where + (key,))
-        line = _line_of(text, where, key)
-        if key not in like:
-            known = ", ".join(sorted(like))
-            raise WorldError(f"unknown key '{name}' (known here: {known})", path, line)
-        want = like[key]
-        if isinstance(want, dict):
-            if not isinstance(value, dict):
-                raise WorldError(f"'{name}' is a table", path, line)
-            _check(value, want, where + (key,), text, path)
-        elif key == "toys":
-            _check_toys(value, name, text, path, line)
-        elif isinstance(want, list):
-            _check_list(value, want, name, path, line)
-        elif not _same_kind(value, want):
-            raise WorldError(f"'{name}' must be {_kind(want)}, not {value!r}", path, line)
-
-
-def _check_toys(value: object, name: str, text: str, path: str, line: int | None) -> None:
-    if not isinstance(value, list) or not all(isinstance(t, dict) for t in value):
-        raise WorldError(f"'{name}' is an array of tables ([[space.toys]])", path, line)
-    for toy in value:
-        for key in toy:
-            if key not in ("name", "box"):
-                raise WorldError(f"unknown key '{name}.{key}' (known here: box, name)", path,
-                                 _line_of(text, ("space", "toys"), key))
-        if not isinstance(toy.get("name"), str):
-            raise WorldError("every toy needs a name (a string)", path, line)
-        _check_list(toy.get("box"), [0.0] * 4, f"{name}.box", path,
-                    _line_of(text, ("space", "toys"), "box"))
-
-
-def _check_list(value: object, want: list[Any], name: str, path: str,
-                line: int | None) -> None:
-    if not isinstance(value, list):
-        raise WorldError(f"'{name}' must be a list like {want!r}", path, line)
-    if want and isinstance(want[0], list):  # a table of rows, any number of them
-        if not value:
-            raise WorldError(f"'{name}' needs at least one row", path, line)
-        for row in value:
-            _check_list(row, want[0], name, path, line)
-        return
-    if len(value) != len(want) or not all(_same_kind(v, w) for v, w in zip(value, want)):
-        raise WorldError(f"'{name}' must be {len(want)} numbers like {want!r}, not "
-                         f"{value!r}", path, line)
-
-
-def _same_kind(value: object, want: object) -> bool:
-    if isinstance(value, bool) or isinstance(want, bool):
-        return type(value) is type(want)
-    if isinstance(want, float):
-        return isinstance(value, (int, float))
-    return type(value) is type(want)
-
-
-def _kind(want: object) -> str:
-    return {float: "a number", int: "an integer", str: "a string"}.get(type(want), "a value")
-
-
-def _line_of(text: str, table: tuple[str, ...], key: str) -> int | None:
-    """The line of `key` in table `table` of `text` (None when it is not written there)."""
-    current: tuple[str, ...] = ()
-    for number, line in enumerate(text.splitlines(), 1):
-        stripped = line.split("#", 1)[0].strip()
-        header = re.match(r"\[\[?\s*([^\]]+?)\s*\]\]?$", stripped)
-        if header:
-            current = tuple(p.strip() for p in header.group(1).split("."))
-            if current == table + (key,):
-                return number
-            continue
-        match = re.match(r"([A-Za-z0-9_.-]+)\s*=", stripped)
-        if match:
-            dotted = tuple(p.strip() for p in match.group(1).split("."))
-            if current + dotted[:-1] == table and dotted[-1] == key:
-                return number
-            if current + dotted[:1] == table + (key,):
-                return number
-    return None
 
 
 def _build(data: dict[str, Any]) -> World:
@@ -308,11 +203,10 @@ def _build(data: dict[str, Any]) -> World:
                  make(Population, population))
 
 
-def _check_sense(world: World, text: str, path: str) -> None:
+def _check_sense(world: World, params: Parameters) -> None:
     """Values that parse but make no world: name the key that is wrong."""
     def fail(table: str, key: str, message: str) -> WorldError:
-        return WorldError(f"'{table}.{key}' {message}", path,
-                          _line_of(text, (table,), key))
+        return params.error(f"{table}.{key}", message)
 
     def positive(table: str, obj: object, *keys: str) -> None:
         for key in keys:
@@ -349,8 +243,7 @@ def _check_sense(world: World, text: str, path: str) -> None:
             raise fail("population", key, "needs increasing ages and positive values")
     for name, seconds in world.durations:
         if not seconds > 0:
-            raise WorldError(f"'durations.{name}' must be positive, not {seconds}", path,
-                             _line_of(text, ("durations",), name))
+            raise fail("durations", name, f"must be positive, not {seconds}")
     x, y, _ = robot.start
     r = robot.radius
     if not (r <= x <= space.width - r and r <= y <= space.height - r):
@@ -359,8 +252,8 @@ def _check_sense(world: World, text: str, path: str) -> None:
     for toy in space.toys:
         x0, y0, x1, y1 = toy.box
         if not (0 <= x0 < x1 <= space.width and 0 <= y0 < y1 <= space.height):
-            raise WorldError(f"toy '{toy.name}': box {list(toy.box)} is not a box on the "
-                             f"floor", path, _line_of(text, ("space", "toys"), "box"))
+            raise fail("space.toys", "box", f"of toy '{toy.name}', {list(toy.box)}, is not a "
+                                            "box on the floor")
         gap_x = max(x0 - x, 0.0, x - x1)
         gap_y = max(y0 - y, 0.0, y - y1)
         if math.hypot(gap_x, gap_y) < r:

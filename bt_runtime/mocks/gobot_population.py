@@ -19,7 +19,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from bt_runtime.mocks.gobot_config import STIMULI, Population, World, WorldError
+from bt_runtime.mocks.gobot_config import STIMULI, Population, World
+from bt_runtime.parameters import WorldError
 
 
 @dataclass(frozen=True, slots=True)

@@ -21,8 +21,8 @@ from functools import cache
 
 import numpy as np
 
-from bt_runtime.engine import BUILTINS, FAILURE, SUCCESS, Leaf, LoadError, Registry, Status
-from bt_runtime.spec import Tree
+from bt_runtime.engine import FAILURE, SUCCESS, Leaf, LoadError, Status
+from bt_runtime.world import Registration, World
 
 
 @dataclass(frozen=True)
@@ -59,7 +59,7 @@ def _key(text: str) -> str:
 
 
 @dataclass
-class ModelWorld:
+class ModelWorld(World):
     """The world of `model`, from state `start`, for `episodes` episodes of at most
     `horizon` steps (None: until the task is over; `max_steps` guards against a tree that
     never ends it)."""
@@ -92,31 +92,19 @@ class ModelWorld:
         self._keys = [frozenset(_key(a) for a in atoms) for atoms in self.model.true_atoms]
         self._actions = {_key(a): i for i, a in enumerate(self.model.actions)}
 
-    # -- the Mock protocol
+    # -- the world protocol
 
-    def registry(self, tree: Tree) -> Registry:
-        """Conditions read the current state's atoms; an action is taken when ticked.
-        A leaf must name a model atom or action (`name`, else its model ID)."""
-        atoms = {_key(a) for a in self.model.atoms} | {k for keys in self._keys for k in keys}
-        registry = Registry()
-        unknown = []
-        for ident, kind in tree.models:
-            if ident in BUILTINS:
-                continue
-            names = {n.name or n.tag for _, root in tree.trees for n in root.walk()
-                     if n.is_leaf and n.tag == ident}
-            if kind == "Condition":
-                unknown += [n for n in names if _key(n) not in atoms]
-                registry.condition(ident, self._holds)
-            else:
-                unknown += [n for n in names if _key(n) not in self._actions]
-                registry.stateful_action(ident, self._take, self._take)
-        if unknown:
-            shown = ", ".join(sorted(unknown)[:5]) + (f" and {len(unknown) - 5} more"
-                                                      if len(unknown) > 5 else "")
-            raise LoadError(f"the model has no atom or action {shown}: name the leaves by "
-                            "their PPDDL forms (or map them with --labels)")
-        return registry
+    def registration(self) -> Registration:
+        """Every atom of the model as a condition, every action as an action (by PPDDL
+        form: a leaf's name, else its model ID)."""
+        registration = Registration()
+        atoms = dict.fromkeys(self.model.atoms)
+        atoms.update(dict.fromkeys(a for state in self.model.true_atoms for a in state))
+        for atom in atoms:
+            registration.condition(atom, self._holds)
+        for action in self.model.actions:
+            registration.action(action, self._take, self._take)
+        return registration
 
     def observe(self) -> tuple[str, ...]:
         return tuple(sorted(self.model.true_atoms[self.current]))
@@ -142,9 +130,10 @@ class ModelWorld:
         return self.episode < self.episodes
 
     def state(self) -> dict[str, object]:
-        """This tick, for the log: the episode, its step, the reward the action earned."""
+        """This tick, for the log: the episode, its step, and the expected reward R(s, a)
+        of the action taken (the model's probability-weighted reward, not a sample)."""
         return {"episode": self.episode, "step": self.step,
-                "reward": self._reward if self._taken is not None else 0.0}
+                "expected_reward": self._reward if self._taken is not None else 0.0}
 
     # -- bindings
 

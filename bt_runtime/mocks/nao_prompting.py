@@ -31,13 +31,14 @@ from typing import Any
 
 import numpy as np
 
-from bt_runtime.engine import FAILURE, RUNNING, SUCCESS, Engine, Leaf, Registry, Status
-from bt_runtime.mocks.nao_session import SCREENS, assessment_screens, leaves, main_screens
-from bt_runtime.mocks.nao_story import EPS, Press, Storytelling, Trial, log_time
+from bt_runtime.engine import FAILURE, RUNNING, SUCCESS, Leaf, Status
+from bt_runtime.mocks.nao_session import SCREENS, assessment_screens, main_screens
+from bt_runtime.mocks.nao_story import EPS, MODES, Press, Storytelling, Trial, log_time
 from bt_runtime.mocks.nao_world import TASKS, Child, Profile, Shift, Wizard, World
 from bt_runtime.mocks.table import leaf_key
 from bt_runtime.spec import Tree, TreeError
-from bt_runtime.world import Step
+from bt_runtime.world import Registration, Step, simulate
+from bt_runtime.world import World as WorldProtocol
 
 SESSION_ACTIONS = ("IntroduceRobot", "IntroduceCharacter", "TellStory", "ChooseScreen",
                    "StartTask", "PlaySnippet", "BlackScreens", "ShowNextImage",
@@ -46,7 +47,7 @@ PRESS = re.compile(r"^\W*press(?:\W+(jatt|name))?\W+p([1-4])\W*$", re.IGNORECASE
 ROUNDS = 8  # prompting rounds in one tick without a press before a sequence is aborted
 
 
-class NaoPromptingMock(Storytelling):
+class NaoPromptingMock(Storytelling, WorldProtocol):
     """The world of one session with one child (see the module docstring)."""
 
     def __init__(self, world: World, profile: Profile, rng: np.random.Generator, *,
@@ -76,39 +77,31 @@ class NaoPromptingMock(Storytelling):
         self.busy: dict[int, float] = {}  # leaf uid -> when its activity ends
         self.over, self.completed, self.dropped = False, False, False
         self._rounds = (-1, 0)  # (tick, prompting rounds in it without a press)
-        self.states: list[dict[str, Any]] = []  # per tick, when `run` records
 
-    # ------------------------------------------------------------ the Mock protocol
+    # ------------------------------------------------------------ the world protocol
 
-    def registry(self, tree: Tree) -> Registry:
-        registry = Registry()
-        session = self.session_leaves()
-        for leaf in leaves(tree):
-            ident = leaf.tag
-            if ident in ("AlwaysSuccess", "AlwaysFailure", "Sleep"):
-                continue
-            if ident in session and session[ident][0] == "stateful":
-                registry.stateful_action(ident, session[ident][1], self._until_done,
-                                         self._stop)
-            elif ident in session:
-                registry.action(ident, session[ident][1])
-            elif ident == "PromptingOver":
-                registry.condition(ident, lambda leaf: self._prompting_over())
-            elif ident == "LastTaskHit":
-                registry.condition(ident, lambda leaf: self._last_hit())
-            elif leaf.kind == "Condition":
-                registry.condition(ident, self._holds)
-            elif PRESS.match(leaf.name or "") or PRESS.match(
-                    re.sub(r"_", " ", ident)):
-                registry.stateful_action(ident, self._press, self._pressing, self._missed)
-            elif leaf_key(leaf.name, ident) == "(draw)":
-                registry.action(ident, self._draw)
+    def registration(self) -> Registration:
+        """The session's actions and its two conditions by model ID; the prompting
+        sequence's atoms as conditions; the presses and Explore's draw as actions."""
+        registration = Registration()
+        for ident, (kind, call) in self.session_leaves().items():
+            if kind == "stateful":
+                registration.action(ident, call, self._until_done, self._stop)
             else:
-                raise TreeError(f"the NAO prompting mock has no action '{ident}'"
-                                f"{f' ({leaf.name})' if leaf.name else ''}: it runs the "
-                                f"presses (press pL), (draw) and the session's "
-                                f"{', '.join(SESSION_ACTIONS)}", line=leaf.line)
-        return registry
+                registration.sync_action(ident, call)
+        registration.condition("PromptingOver", lambda leaf: self._prompting_over())
+        registration.condition("LastTaskHit", lambda leaf: self._last_hit())
+        levels = [f"p{level}" for level in range(1, 5)]
+        atoms = [f"(task {t})" for t in TASKS] + [f"(mode {m})" for m in MODES]
+        atoms += [f"(presses n{k})" for k in range(5)] + ["(hit)"]
+        atoms += [f"(profile f{k})" for k in range(1, 6)] + [f"(drawn {p})" for p in levels]
+        for atom in atoms:
+            registration.condition(atom, self._holds)
+        for task in ("", *(f"{t} " for t in TASKS)):
+            for level in levels:
+                registration.action(f"(press {task}{level})", self._press, self._pressing,
+                                    self._missed)
+        return registration.sync_action("(draw)", self._draw)
 
     def observe(self) -> tuple[str, ...]:
         return tuple(sorted(self.atoms()))
@@ -305,27 +298,12 @@ def run(tree: Tree, mock: NaoPromptingMock, *, record: bool = False,
         path: str = "") -> list[Step]:
     """Tick the session `tree` (see `nao_session.session_tree`) in `mock` until the session
     is over, the child has left, or the tree has finished (then halt it).  With `record`,
-    return a step per tick (atoms, actions, status and trace) and keep the mock's state per
-    tick in `mock.states`; without, run lean and return no steps."""
-    engine = Engine(tree, mock.registry(tree), hz=mock.world.session["hz"], path=path,
-                    trace=record)
-    steps: list[Step] = []
-    while True:
-        atoms = mock.observe() if record else ()
-        status = engine.tick()
-        if record:
-            actions = tuple(dict.fromkeys(leaf.name or leaf.model_id
-                                          for leaf in engine.ticked_actions()))
-            steps.append(Step(engine.ticks - 1, engine.now - engine.period, atoms, actions,
-                              status, engine.record(status)))
-            mock.states.append(mock.state())
-        if status is not RUNNING:
-            if not mock.over:
-                mock.note(f"the session tree returned {status} before the session was over")
-            break
-        if not mock.advance(engine.period):
-            break
-    engine.halt()
+    return a step per tick (atoms, actions, status, trace and the mock's state); without,
+    run lean and return no steps."""
+    steps, engine = simulate(tree, mock, hz=mock.world.session["hz"], until_done=True,
+                             record=record, path=path)
+    if engine.last is not RUNNING and not mock.over:
+        mock.note(f"the session tree returned {engine.last} before the session was over")
     return steps
 
 
@@ -333,9 +311,8 @@ def simulation_json(mock: NaoPromptingMock, steps: list[Step]) -> dict[str, Any]
     """The JSON log of one simulated session (DESIGN.md §9): the world's parameters, the
     child's record (the robot log), the events, and a record per tick with the mock's
     state (gaze, screens, robot)."""
-    return {**mock.log(), "steps": [
-        {**step.as_json(), "time": log_time(step.time), **state}
-        for step, state in zip(steps, mock.states)]}
+    return {**mock.log(), "steps": [{**step.as_json(), "time": log_time(step.time)}
+                                    for step in steps]}
 
 
 # ---------------------------------------------------------------- one child, from files
@@ -355,21 +332,6 @@ def parse_child(text: str) -> Profile:
     if set(values) != {"f_jatt", "f_name"}:
         raise TreeError(f"--child needs both f_jatt and f_name, not '{text}'")
     return Profile(values["f_jatt"], values["f_name"])
-
-
-def simulate_child(prompting_xml: str, session_xml: str, world_toml: str, *,
-                   profile: Profile, seed: int, first_mode: str | None = None,
-                   first_screen: str | None = None, record: bool = True,
-                   paths: tuple[str, str, str] = ("<prompting>", "<session>", "<world>")
-                   ) -> dict[str, Any]:
-    """One child's session from the three files' texts: the compiled prompting tree, the
-    session tree, the world (see `simulate_session`)."""
-    from bt_runtime.spec import from_xml
-
-    return simulate_session(from_xml(prompting_xml, paths[0]), from_xml(session_xml, paths[1]),
-                            World.from_toml(world_toml, paths[2]), profile=profile, seed=seed,
-                            first_mode=first_mode, first_screen=first_screen, record=record,
-                            path=paths[1])
 
 
 def simulate_session(prompting: Tree, session: Tree, world: World, *, profile: Profile | None,

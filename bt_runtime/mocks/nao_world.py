@@ -9,29 +9,26 @@ a chance that depends on how explicit the press is relative to its true level, l
 after a response latency.  Between presses its gaze wanders.  The Wizard watches the gaze
 and clicks "hit" after a recognition latency when it lands on the running task's target.
 
-All parameters come from `domains/nao_prompting_world.toml` (`World.from_toml`), with their
-sources there; all randomness from the one generator the mock passes in.
+All parameters come from `nao_prompting_world.toml` beside this module (`load_world` merges a
+user's file over it), with their sources there; all randomness from the one generator the mock passes in.
 """
 
 from __future__ import annotations
 
 import heapq
 import math
-import tomllib
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from bt_runtime.spec import TreeError
+from bt_runtime.parameters import Parameters, Source, defaults_text, load
 
 TASKS = ("jatt", "name")
 GAZE = ("robot", "left", "right", "away")
 
 
-class WorldError(TreeError):
-    """A malformed world file: `path: error: message` naming the key."""
-
+DEFAULTS_NAME = "nao_prompting_world.toml"
 
 @dataclass(frozen=True, slots=True)
 class Profile:
@@ -94,42 +91,46 @@ class World:
     wizard: WizardParams
 
     @staticmethod
-    def from_toml(text: str, path: str = "<world>") -> World:
-        """Read and check a world file."""
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as error:
-            raise WorldError(f"not TOML: {error}", path) from None
-        reader = _Reader(data, path)
-        session = {k: reader.number(f"session.{k}") for k in (
-            "hz", "snippet_s", "black_screens_s", "theme_s",
-            "max_session_s")}
+    def from_parameters(reader: Parameters) -> World:
+        """Read and check a world's parameters (`load_world`)."""
+        session = {k: reader.number(f"session.{k}", low=0.0) for k in (
+            "hz", "snippet_s", "black_screens_s", "theme_s", "max_session_s")}
+        for key in ("hz", "max_session_s"):
+            session[key] = reader.positive(f"session.{key}")
         session["dropout_after_assessment"] = reader.probability(
             "session.dropout_after_assessment")
-        robot: dict[str, Any] = {k: reader.number(f"robot.{k}") for k in (
-            "words_per_s", "speech_onset_s", "gaze_shift_s", "pointing_s", "blink_s",
+        robot: dict[str, Any] = {k: reader.number(f"robot.{k}", low=0.0) for k in (
+            "speech_onset_s", "gaze_shift_s", "pointing_s", "blink_s",
             "wave_s", "introduce_robot_s", "introduce_character_s", "story_part_s",
             "experimenter_redirect_s")}
+        robot = {"words_per_s": reader.positive("robot.words_per_s"), **robot}
         robot["name"] = reader.text("robot.name")
         lines = {k: reader.text(f"robot.lines.{k}") for k in (
             "jatt_p1", "jatt_p2", "name_p1", "name_p2", "introduce_robot",
             "introduce_character", "story", "question", "imitation", "end")}
-        story = {"parts": int(reader.number("story.parts")),
-                 "question_parts": reader.integers("story.question_parts"),
-                 "imitation_parts": reader.integers("story.imitation_parts")}
+        parts = reader.integer("story.parts", low=1, high=1000)
+        story = {"parts": parts,
+                 "question_parts": _parts(reader, "story.question_parts", parts),
+                 "imitation_parts": _parts(reader, "story.imitation_parts", parts)}
         population = {task: reader.distribution(f"population.{task}", 5) for task in TASKS}
         response = Response(*(reader.probability(f"child.response.{k}")
                               for k in ("below_2", "below_1", "at", "above")))
         child = ChildParams(
-            response, reader.number("child.latency.mean_s"),
-            reader.number("child.latency.sigma"), reader.probability("child.novelty.strength"),
-            reader.number("child.novelty.decay_s"), reader.number("child.gaze.shifts_per_s"),
-            (reader.number("child.gaze.robot"), reader.number("child.gaze.left"),
-             reader.number("child.gaze.right"), reader.number("child.gaze.away")),
-            reader.number("child.gaze.video_weight"))
-        wizard = WizardParams(reader.number("wizard.latency_mean_s"),
-                              reader.number("wizard.latency_sigma"),
-                              reader.number("wizard.latency_min_s"))
+            response, reader.positive("child.latency.mean_s"),
+            reader.number("child.latency.sigma", low=0.0),
+            reader.probability("child.novelty.strength"),
+            reader.positive("child.novelty.decay_s"),
+            reader.number("child.gaze.shifts_per_s", low=0.0, high=100.0),
+            (reader.number("child.gaze.robot", low=0.0), reader.number("child.gaze.left", low=0.0),
+             reader.number("child.gaze.right", low=0.0),
+             reader.number("child.gaze.away", low=0.0)),
+            reader.number("child.gaze.video_weight", low=0.0))
+        if sum(child.gaze_weights) <= 0:
+            raise reader.error("child.gaze.robot", "and the other gaze weights must not all "
+                                                   "be 0")
+        wizard = WizardParams(reader.number("wizard.latency_mean_s", low=0.0),
+                              reader.number("wizard.latency_sigma", low=0.0),
+                              reader.number("wizard.latency_min_s", low=0.0))
         return World(session, robot, lines, story, population, child, wizard)
 
     def as_json(self) -> dict[str, Any]:
@@ -156,51 +157,22 @@ class World:
         return Profile(*levels)
 
 
-class _Reader:
-    def __init__(self, data: dict[str, Any], path: str) -> None:
-        self.data, self.path = data, path
+def _parts(reader: Parameters, key: str, parts: int) -> tuple[int, ...]:
+    found = reader.numbers(key, low=1)
+    if not all(v.is_integer() and v <= parts for v in found):
+        raise reader.error(key, f"must list parts of the story, 1 to {parts}")
+    return tuple(int(v) for v in found)
 
-    def value(self, key: str) -> Any:
-        node: Any = self.data
-        for part in key.split("."):
-            if not isinstance(node, dict) or part not in node:
-                raise WorldError(f"missing key {key}", self.path)
-            node = node[part]
-        return node
 
-    def number(self, key: str) -> float:
-        value = self.value(key)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or value < 0 \
-                or not math.isfinite(value):
-            raise WorldError(f"{key} must be a non-negative number, not {value!r}", self.path)
-        return float(value)
+def defaults() -> Source:
+    """The documented defaults (package data beside this module)."""
+    return Source(defaults_text("bt_runtime.mocks", DEFAULTS_NAME),
+                  f"bt_runtime/mocks/{DEFAULTS_NAME}")
 
-    def probability(self, key: str) -> float:
-        value = self.number(key)
-        if value > 1:
-            raise WorldError(f"{key} is a probability, not {value!r}", self.path)
-        return value
 
-    def text(self, key: str) -> str:
-        value = self.value(key)
-        if not isinstance(value, str):
-            raise WorldError(f"{key} must be a string", self.path)
-        return value
-
-    def integers(self, key: str) -> tuple[int, ...]:
-        value = self.value(key)
-        if not isinstance(value, list) or not all(isinstance(v, int) for v in value):
-            raise WorldError(f"{key} must be a list of integers", self.path)
-        return tuple(value)
-
-    def distribution(self, key: str, size: int) -> tuple[float, ...]:
-        value = self.value(key)
-        if not isinstance(value, list) or len(value) != size or not all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) and v >= 0
-                for v in value) or abs(sum(value) - 1.0) > 1e-9:
-            raise WorldError(f"{key} must list {size} probabilities that sum to 1",
-                             self.path)
-        return tuple(float(v) for v in value)
+def load_world(text: str | None = None, path: str = "<world>") -> World:
+    """The defaults, with the TOML `text` (any subset of their keys) merged over them."""
+    return World.from_parameters(load(defaults(), None if text is None else Source(text, path)))
 
 
 # ---------------------------------------------------------------- the child

@@ -1,4 +1,4 @@
-"""The table mock: a scripted sequence of world states, one per tick.
+"""The table world: a scripted sequence of world states, one per tick.
 
 A condition holds when its atom (its `name`, else its model ID) is among the step's true
 atoms; an action runs for `action_ticks` ticks (RUNNING, then SUCCESS), so with the
@@ -16,8 +16,9 @@ import json
 import re
 from dataclasses import dataclass, field
 
-from bt_runtime.engine import BUILTINS, RUNNING, SUCCESS, Leaf, Registry, Status
+from bt_runtime.engine import RUNNING, SUCCESS, Leaf, Status
 from bt_runtime.spec import BOM, Tree, TreeError
+from bt_runtime.world import Registration, World
 
 TRUE = frozenset({"1", "true", "t", "yes", "y"})
 FALSE = frozenset({"0", "false", "f", "no", "n", ""})
@@ -38,7 +39,14 @@ def leaf_key(leaf_name: str, model_id: str) -> str:
 
 
 @dataclass
-class TableMock:
+class TableWorld(World):
+    """Replays `states`, one per tick; each action runs for `action_ticks` ticks.
+
+    Its registration: every atom of the table as a condition (true in the ticks whose state
+    lists it), and every other leaf as an action, except that a leaf whose name reads as an
+    atom of a predicate the table mentions is a condition too (false wherever the table does
+    not list it)."""
+
     states: list[tuple[str, ...]]
     action_ticks: int = 1
     position: int = 0
@@ -50,16 +58,12 @@ class TableMock:
             raise StatesError(f"an action runs for at least one tick, not {self.action_ticks}")
         self._keys = [frozenset(atom_key(a) for a in state) for state in self.states]
 
-    def registry(self, tree: Tree) -> Registry:
-        registry = Registry()
-        for ident, kind in tree.models:
-            if ident in BUILTINS:
-                continue
-            if kind == "Condition":
-                registry.condition(ident, self._holds)
-            else:
-                registry.stateful_action(ident, self._start, self._running)
-        return registry
+    def registration(self) -> Registration:
+        registration = Registration()
+        for atom in sorted({a for state in self.states for a in state}, key=atom_key):
+            registration.condition(atom, self._holds)
+        registration.any_condition(self._holds, self._predicates())
+        return registration.any_action(self._start, self._running)
 
     def observe(self) -> tuple[str, ...]:
         return self.states[self.position] if self.states else ()
@@ -68,16 +72,19 @@ class TableMock:
         self.position += 1
         return self.position < len(self.states)
 
+    def header(self) -> dict[str, object]:
+        return {"world": "table", "states": len(self.states), "action_ticks": self.action_ticks}
+
     def unknown(self, tree: Tree) -> list[str]:
         """Atoms of the table whose predicate no condition of `tree` reads: likely typos
         (an atom the tree does not need, of a predicate it does read, is not listed)."""
-        def predicate(key: str) -> str:
-            return key[1:-1].split(" ", 1)[0]
-
-        read = {predicate(leaf_key(n.name, n.tag)) for _, root in tree.trees
+        read = {_predicate(leaf_key(n.name, n.tag)) for _, root in tree.trees
                 for n in root.walk() if n.kind == "Condition"}
         seen = {atom_key(a): a for state in self.states for a in state}
-        return sorted(a for key, a in seen.items() if predicate(key) not in read)
+        return sorted(a for key, a in seen.items() if _predicate(key) not in read)
+
+    def _predicates(self) -> frozenset[str]:
+        return frozenset(_predicate(atom_key(a)) for state in self.states for a in state)
 
     def _holds(self, leaf: Leaf) -> bool:
         keys = self._keys[self.position] if self._keys else frozenset()
@@ -90,6 +97,10 @@ class TableMock:
     def _running(self, leaf: Leaf) -> Status:
         self._ran[leaf.uid] += 1
         return SUCCESS if self._ran[leaf.uid] >= self.action_ticks else RUNNING
+
+
+def _predicate(key: str) -> str:
+    return key[1:-1].split(" ", 1)[0]
 
 
 def read_states(text: str, path: str = "<states>") -> list[tuple[str, ...]]:

@@ -17,27 +17,26 @@ the sensor.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
-from importlib import resources
 from typing import Any
 
 import numpy as np
 
 from bt_runtime.mocks.imitation.skeleton import Array, Frames
-from bt_runtime.spec import TreeError
-
-
-class ConfigError(TreeError):
-    """A malformed world configuration."""
-
+from bt_runtime.parameters import Source, WorldError, defaults_text, load
 
 # ---------------------------------------------------------------- configuration
 
 
+def defaults() -> Source:
+    """The packaged `world.toml`, every number with its source."""
+    return Source(defaults_text("bt_runtime.mocks.imitation", "world.toml"),
+                  "bt_runtime/mocks/imitation/world.toml")
+
+
 def default_config_text() -> str:
     """The text of the packaged `world.toml`."""
-    return (resources.files("bt_runtime.mocks.imitation") / "world.toml").read_text("utf-8")
+    return defaults().text
 
 
 @dataclass(frozen=True, slots=True)
@@ -70,25 +69,47 @@ class Config:
 
 
 def load_config(text: str | None = None, path: str = "world.toml") -> Config:
-    """The world configuration from TOML text (default: the packaged world.toml)."""
-    text = default_config_text() if text is None else text
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise ConfigError(f"not TOML: {error}", path) from None
-    try:
-        profiles = {name: Profile(name, tuple(p["age"]), tuple(p["skill"]),
-                                  float(p["respond"]), tuple(p["latency"]),
-                                  float(p["mirroring_gain"]), float(p["repeat_gain"]),
-                                  float(p["imitate_during_demo"]))
-                    for name, p in data["profiles"].items()}
-        return Config({k: float(v) for k, v in data["kinect"].items()}, dict(data["body"]),
-                      {k: float(v) for k, v in data["posture"].items()},
-                      dict(data["movement"]),
-                      {k: float(v) for k, v in data["protocol"].items()}, dict(data["pilot"]),
-                      profiles, text)
-    except (KeyError, TypeError, ValueError) as error:
-        raise ConfigError(f"missing or malformed entry: {error}", path) from None
+    """The packaged `world.toml`, with the TOML `text` (any subset of its keys) merged over
+    it, checked: every rate and duration positive, every chance a probability."""
+    p = load(defaults(), None if text is None else Source(text, path))
+    for key in ("fps", "distance"):
+        p.positive(f"kinect.{key}")
+    p.number("kinect.fps", high=1000.0)  # a Kinect v2 records 30; frames are kept in memory
+    for key in ("noise_sd", "loss_rate", "loss_rate_per_shift", "loss_mean", "glitch_rate",
+                "glitch_size"):
+        p.number(f"kinect.{key}", low=0.0)
+    p.integer("kinect.glitch_frames", low=0, high=1000)
+    for key in ("stature_sd", "upper_arm", "forearm", "shoulder_width"):
+        p.number(f"body.{key}", low=0.0, high=1.0)
+    for key in p.table("posture"):
+        p.number(f"posture.{key}", low=0.0)
+    for key in ("small_wave_fraction", "right_handed"):
+        p.probability(f"movement.{key}")
+    for key in ("rise_time", "lower_time", "hold_time", "wave_stroke", "wave_strokes",
+                "wave_amplitude"):
+        low, high = p.numbers(f"movement.{key}", 2, low=0.0)
+        if low > high:
+            raise p.error(f"movement.{key}", f"must be a range [low, high], not [{low:g}, "
+                                             f"{high:g}]")
+    for key in p.table("protocol"):
+        p.number(f"protocol.{key}", low=0.0)
+    profiles = {}
+    for name in p.table("profiles"):
+        key = f"profiles.{name}"
+        for field_name in ("respond", "mirroring_gain", "repeat_gain", "imitate_during_demo"):
+            p.probability(f"{key}.{field_name}")
+        profiles[name] = Profile(name, p.pair(f"{key}.age", low=0.0),
+                                 p.pair(f"{key}.skill", low=1e-9),
+                                 p.probability(f"{key}.respond"),
+                                 p.pair(f"{key}.latency", low=0.0),
+                                 p.probability(f"{key}.mirroring_gain"),
+                                 p.probability(f"{key}.repeat_gain"),
+                                 p.probability(f"{key}.imitate_during_demo"))
+    data = p.data
+    return Config({k: float(v) for k, v in data["kinect"].items()}, dict(data["body"]),
+                  {k: float(v) for k, v in data["posture"].items()}, dict(data["movement"]),
+                  {k: float(v) for k, v in data["protocol"].items()}, dict(data["pilot"]),
+                  profiles, text or defaults().text)
 
 
 # ---------------------------------------------------------------- the body
@@ -295,7 +316,7 @@ def perform(config: Config, body: Body, gesture: str, variant: str,
         if variant != "one-arm":
             other = hold_track(_jitter(pose, sd / 4, rng))
     if variant not in VARIANTS.get(gesture, ()):
-        raise ConfigError(f"unknown variant {variant!r} of {gesture!r}")
+        raise WorldError(f"unknown variant {variant!r} of {gesture!r}")
     left, right = (other, one) if right_hand else (one, other)
     duration = max(left.times[-1], right.times[-1])
     return Performance(gesture, variant, left, right, duration)

@@ -25,13 +25,14 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from bt_runtime.engine import BUILTINS, FAILURE, RUNNING, SUCCESS, Leaf, LoadError, Registry, Status
+from bt_runtime.engine import FAILURE, RUNNING, SUCCESS, Leaf, Status
 from bt_runtime.mocks.imitation import child as kid
 from bt_runtime.mocks.imitation import nao
 from bt_runtime.mocks.imitation.grader import FEEDBACK, Grade, Thresholds, grade
 from bt_runtime.mocks.imitation.skeleton import Frames
 from bt_runtime.mocks.table import atom_key
-from bt_runtime.spec import Tree
+from bt_runtime.parameters import WorldError
+from bt_runtime.world import Registration, World
 
 ACTIONS = ("mirror-intro", "demonstrate", "mirror-and-prompt", "more-time", "wait", "praise",
            "feedback")
@@ -84,12 +85,12 @@ def child_from_text(config: kid.Config, text: str, rng: np.random.Generator) -> 
         if not sep and key in config.profiles:
             key, value = "profile", key
         elif not sep or key not in ("profile", "age", "skill", "hand"):
-            raise kid.ConfigError(f"--child takes td, asd or profile=, age=, skill=, hand= "
+            raise WorldError(f"--child takes td, asd or profile=, age=, skill=, hand= "
                                   f"pairs, not '{part}'")
         values[key] = value
     profile = values.get("profile", "asd")
     if profile not in config.profiles:
-        raise kid.ConfigError(f"--child: the profiles are {', '.join(sorted(config.profiles))}"
+        raise WorldError(f"--child: the profiles are {', '.join(sorted(config.profiles))}"
                               f", not '{profile}'")
     child = draw_child(config, profile, rng)
     age, body, skill = child.age, child.body, child.skill
@@ -100,7 +101,7 @@ def child_from_text(config: kid.Config, text: str, rng: np.random.Generator) -> 
         skill = _number(values["skill"], "skill", 0.0, 1.0)
     if "hand" in values:
         if values["hand"] not in ("right", "left"):
-            raise kid.ConfigError(f"--child: hand is right or left, not '{values['hand']}'")
+            raise WorldError(f"--child: hand is right or left, not '{values['hand']}'")
         body = replace(body, right_handed=values["hand"] == "right")
     return SimChild(child.profile, age, body, skill, child.home)
 
@@ -111,7 +112,7 @@ def _number(text: str, key: str, low: float, high: float) -> float:
     except ValueError:
         value = math.nan
     if not low <= value <= high:
-        raise kid.ConfigError(f"--child: {key} is a number from {low:g} to {high:g}, not "
+        raise WorldError(f"--child: {key} is a number from {low:g} to {high:g}, not "
                               f"'{text}'")
     return value
 
@@ -150,8 +151,8 @@ class _Activity:
 
 
 @dataclass
-class ImitationWorld:
-    """The mock (bt_runtime.mocks.Mock) of one sub-session: `gestures` in order."""
+class ImitationWorld(World):
+    """The world (`bt_runtime.world.World`) of one sub-session: `gestures` in order."""
 
     config: kid.Config
     child: SimChild
@@ -197,26 +198,18 @@ class ImitationWorld:
     def __post_init__(self) -> None:
         self._posture = self.child.home
 
-    # ---- the Mock protocol
+    # ---- the world protocol
 
-    def registry(self, tree: Tree) -> Registry:
-        registry = Registry()
-        for ident, kind in tree.models:
-            if ident in BUILTINS:
-                continue
-            if kind == "Condition":
-                registry.condition(ident, self._holds)
-            else:
-                registry.stateful_action(ident, self._start, self._running, self._halted)
-        for _, root in tree.trees:
-            for node in root.walk():
-                if node.kind == "Action" and node.tag not in BUILTINS:
-                    name = _key(node.name or node.tag)
-                    if name not in ACTIONS:
-                        raise LoadError(f"action {node.name or node.tag} is not one the NAO "
-                                        f"imitation world can do ({', '.join(ACTIONS)})",
-                                        "", node.line)
-        return registry
+    def registration(self) -> Registration:
+        """The session's atoms as conditions (phase, step, band, first-correct), its seven
+        actions as actions."""
+        registration = Registration()
+        atoms = [f"(phase {p})" for p in PHASES] + [f"(step {s})" for s in STEPS]
+        for atom in atoms + [f"(band {b})" for b in BANDS] + ["(first-correct)"]:
+            registration.condition(atom, self._holds)
+        for action in ACTIONS:
+            registration.action(f"({action})", self._start, self._running, self._halted)
+        return registration
 
     def observe(self) -> tuple[str, ...]:
         atoms = [f"(phase {self.phase})", f"(step {self.step})"]

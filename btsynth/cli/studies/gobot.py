@@ -106,11 +106,10 @@ def _conditions(args: argparse.Namespace, labels: dict[str, str]) -> list[Condit
         if name in given:
             raise BtsynthError(f"--tree {spec}: a second tree named {name}")
         given[name] = Path(file)
-    pairs = tuple(sorted(labels.items()))
 
     def from_file(name: str, path: Path) -> Condition:
-        tree = read_tree(path)
-        return Condition(name, tree, shown(path), pairs, tree.counts()["total"])
+        tree = read_tree(path, labels)
+        return Condition(name, tree, shown(path), tree.counts()["total"])
 
     conditions = [Condition(CONTROL, None, "the robot present and inactive")]
     conditions.append(from_file(MANUAL_NAME, given.pop(MANUAL_NAME, MANUAL)))
@@ -119,7 +118,7 @@ def _conditions(args: argparse.Namespace, labels: dict[str, str]) -> list[Condit
     else:
         tree = _compiled(args)
         conditions.append(Condition(SYNTHESIZED, tree, f"compiled from {shown(args.domain)}",
-                                    pairs, tree.counts()["total"]))
+                                    tree.counts()["total"]))
     lidar = given.pop(LIDAR_NAME, None)
     if lidar is not None or not args.no_lidar:
         conditions.append(from_file(LIDAR_NAME, lidar or LIDAR))

@@ -23,7 +23,6 @@ from btsynth.cli.worlds import ROOT, shown
 
 MODEL = ROOT / "domains" / "nao_prompting.ppddl"
 SESSION = ROOT / "domains" / "nao_prompting_session.xml"
-WORLD = ROOT / "domains" / "nao_prompting_world.toml"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -39,25 +38,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="label map for an abbreviated --tree (as for render)")
     parser.add_argument("--session", type=Path, default=SESSION, metavar="FILE",
                         help="the session tree (default domains/nao_prompting_session.xml)")
-    parser.add_argument("--world", type=Path, default=WORLD, metavar="FILE",
-                        help="the world (default domains/nao_prompting_world.toml)")
+    parser.add_argument("--world", type=Path, metavar="FILE",
+                        help="TOML merged over the documented NAO prompting world "
+                             "(bt_runtime/mocks/nao_prompting_world.toml)")
 
 
 def study(args: argparse.Namespace) -> int:
     """Run the study, write its files, and print what it found."""
-    from bt_runtime.mocks.nao_world import World
+    from bt_runtime.mocks.nao_world import load_world
     from bt_study.nao_prompting import MODES, figure, results_json, study_trees
 
     out: Path = args.out
     session = read_tree(args.session)
-    world = World.from_toml(read_text(args.world), str(args.world))
+    world = load_world() if args.world is None else load_world(read_text(args.world),
+                                                               str(args.world))
     prompting, source = study_tree(args.tree, args.labels, args.domain, out)
     meter = Meter()
     try:
         result = study_trees(prompting, session, world, children=int(args.children),
                              seed=args.seed, progress=meter.progress,
                              sources={"prompting": source, "session": shown(args.session),
-                                      "world": shown(args.world)})
+                                      "world": "bt_runtime/mocks/nao_prompting_world.toml"
+                                      + (f" with {shown(args.world)}" if args.world else "")})
     finally:
         meter.done()
     files = {"results.json": results_json(result.results).encode("utf-8"),

@@ -51,27 +51,25 @@ def simulate(args: argparse.Namespace) -> int:
     """Run TREE in the GoBot world and print it second by second."""
     import numpy as np
 
-    from bt_runtime.engine import Engine, describe
-    from bt_runtime.mocks import run as tick_all
+    from bt_runtime.engine import describe
     from bt_runtime.mocks.gobot import GobotRun, GobotWorld
     from bt_runtime.mocks.gobot_log import log_json, run_svg
     from bt_runtime.mocks.gobot_population import child_from_text
+    from bt_runtime.world import simulate as tick_all
     from bt_study.gobot_measures import measure
 
     if args.svg is not None and args.svg.suffix.lower() != ".svg":
         raise BtsynthError(f"{args.svg}: the GoBot picture is an .svg file")
     world = load(args.world)
     labels = read_labels(args.labels)
-    tree = read_tree(args.tree)
+    tree = read_tree(args.tree, labels)
     seed = args.seed
     seconds = DURATION if args.duration is None else args.duration
     rng = np.random.default_rng(seed)
     child = child_from_text(args.child, world, rng)
-    mock = GobotWorld(world, child, rng, seconds=seconds, hz=args.hz, labels=labels,
-                      path=str(args.tree))
-    engine = Engine(tree, mock.registry(tree), hz=args.hz, path=str(args.tree))
-    run = GobotRun(tuple(tick_all(engine, mock)), world, child, args.hz, seconds,
-                   mock.kid.steps, mock.carry())
+    mock = GobotWorld(world, child, rng, seconds=seconds, hz=args.hz, path=str(args.tree))
+    steps, engine = tick_all(tree, mock, hz=args.hz, path=str(args.tree))
+    run = GobotRun(tuple(steps), world, child, args.hz, seconds, mock.kid.steps, mock.carry())
     measures = measure(run)
     kid = child.as_json()
     print(f"child: {kid['age']:.1f} years, walks {kid['speed']:.2f} m/s in steps of "

@@ -39,9 +39,8 @@ def simulate(args: argparse.Namespace) -> int:
     """Run the tree for `--episodes` episodes in the MDP of `--domain`."""
     import numpy as np
 
-    from bt_runtime.engine import Engine
-    from bt_runtime.mocks import run
     from bt_runtime.mocks.model import ModelWorld, horizon_for
+    from bt_runtime.world import simulate
     from bt_synth.pipeline import Stage
     from btsynth.cli.commands.model import need, run_model
     if args.domain is None:
@@ -56,8 +55,7 @@ def simulate(args: argparse.Namespace) -> int:
     horizon = args.horizon or horizon_for(solution.discount)
     world = ModelWorld(_model(mdp, solution.discount), start, np.random.default_rng(args.seed),
                        args.episodes, horizon)
-    engine = Engine(tree, world.registry(tree), hz=args.hz, path=str(args.tree))
-    steps = run(engine, world)
+    steps, _ = simulate(tree, world, hz=args.hz, path=str(args.tree))
     returns = np.array(world.returns)
     print(f"{'episode':>7}  {'steps':>5}  return")
     for k in range(min(SHOWN_EPISODES, len(returns))):

@@ -47,9 +47,9 @@ def simulate(args: argparse.Namespace) -> int:
     """Run the trials and print them."""
     import numpy as np
 
-    from bt_runtime.mocks import simulate as tick_all
     from bt_runtime.mocks.imitation import child as kid
     from bt_runtime.mocks.imitation.world import ImitationWorld, child_from_text
+    from bt_runtime.world import simulate as tick_all
 
     if args.trace:
         raise BtsynthError("--trace: the NAO imitation world prints the trials; --json FILE "

@@ -23,7 +23,6 @@ from btsynth.cli.worlds import ROOT, shown
 from btsynth.errors import BtsynthError
 
 SESSION = ROOT / "domains" / "nao_prompting_session.xml"
-WORLD = ROOT / "domains" / "nao_prompting_world.toml"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -41,7 +40,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def simulate(args: argparse.Namespace) -> int:
     """Run one child's session and print the robot's log."""
     from bt_runtime.mocks.nao_prompting import parse_child, run_session, simulation_json
-    from bt_runtime.mocks.nao_world import World
+    from bt_runtime.mocks.nao_world import World, load_world
 
     if args.trace:
         raise BtsynthError("--trace: the NAO prompting world prints the robot's log; "
@@ -49,8 +48,8 @@ def simulate(args: argparse.Namespace) -> int:
     prompting = read_tree(args.tree, read_labels(args.labels))
     session_path: Path = args.session or SESSION
     session = read_tree(session_path)
-    world_path: Path = args.world or WORLD
-    world = World.from_toml(read_text(world_path), str(world_path))
+    world = load_world() if args.world is None else load_world(read_text(args.world),
+                                                               str(args.world))
     if args.hz != 10.0:
         world = World(dict(world.session, hz=float(args.hz)), world.robot, world.lines,
                       world.story, world.population, world.child, world.wizard)

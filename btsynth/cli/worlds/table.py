@@ -24,15 +24,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def simulate(args: argparse.Namespace) -> int:
     """Replay the world states of `--states`, one per tick."""
-    from bt_runtime.engine import Engine, describe
-    from bt_runtime.mocks import run
-    from bt_runtime.mocks.table import TableMock, read_states
+    from bt_runtime.engine import describe
+    from bt_runtime.mocks.table import TableWorld, read_states
     from bt_runtime.timeline import timeline
+    from bt_runtime.world import run, start
     tree = read_tree(args.tree, read_labels(args.labels))
     if args.states is None:
         raise BtsynthError("btsynth simulate --mock table needs --states FILE")
-    mock = TableMock(read_states(read_text(args.states), str(args.states)), args.action_ticks)
-    engine = Engine(tree, mock.registry(tree), hz=args.hz, path=str(args.tree))
+    mock = TableWorld(read_states(read_text(args.states), str(args.states)), args.action_ticks)
+    engine = start(tree, mock, hz=args.hz, path=str(args.tree))
     unknown = mock.unknown(tree)
     if unknown:
         listed = ", ".join(unknown[:5]) + (f" and {len(unknown) - 5} more"

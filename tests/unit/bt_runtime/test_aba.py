@@ -8,8 +8,16 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from bt_runtime.mocks.aba import (CORRECT, PRAISE, SD, START, WorldError, load_world, session,
-                                  sessions)
+from bt_runtime.mocks.aba import (
+    CORRECT,
+    PRAISE,
+    SD,
+    START,
+    load_world,
+    session,
+    sessions,
+)
+from bt_runtime.parameters import WorldError
 
 
 def test_a_session_is_nine_trials_of_three_emotions_three_times() -> None:
@@ -71,7 +79,7 @@ def test_same_seed_same_sessions_other_seed_others() -> None:
 @pytest.mark.parametrize("text, message", [
     ("[child.sd]\nhappy = { correct = 0.9, silent = 0.2 }\n", "more than 1"),
     ("[therapist]\nmissed_praise = 2\n", "therapist.missed_praise"),
-    ("[therapist]\nslips = 0.1\n", "unknown key therapist.slips"),
+    ("[therapist]\nslips = 0.1\n", "unknown key 'therapist.slips'"),
     ("[session]\npresentations = 2\n", "9 trials"),
     ("[child.confusion]\nhappy = { joyful = 2 }\n", "not another emotion"),
     ("[session\n", "not TOML"),

@@ -30,11 +30,11 @@ import os
 import random
 
 import pytest
+from btcpp_harness import Late, Outcome, run_btcpp, run_engine
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from bt_runtime.spec import Node
-from btcpp_harness import Late, Outcome, run_btcpp, run_engine
 
 bt = pytest.importorskip("behaviortreepy")
 

@@ -7,12 +7,20 @@ in words, and run without the bindings.)
 from __future__ import annotations
 
 import pytest
+from btcpp_harness import run_engine
 
 from bt_runtime.engine import (
-    FAILURE, RUNNING, SUCCESS, Engine, LoadError, Registry, Status, TickError, describe,
+    FAILURE,
+    RUNNING,
+    SUCCESS,
+    Engine,
+    LoadError,
+    Registry,
+    Status,
+    TickError,
+    describe,
 )
 from bt_runtime.spec import Node, Tree, from_xml
-from btcpp_harness import run_engine
 
 R, S, F = "RUNNING", "SUCCESS", "FAILURE"
 

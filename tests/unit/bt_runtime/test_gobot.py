@@ -12,13 +12,15 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from bt_runtime.engine import Engine, LoadError
-from bt_runtime.mocks import run
+from bt_runtime.engine import LoadError
+from bt_runtime.labels import rename_leaves
 from bt_runtime.mocks.gobot import GobotRun, GobotWorld, simulate_gobot
 from bt_runtime.mocks.gobot_config import World, load_world
-from bt_runtime.mocks.gobot_population import Child, sample_child
 from bt_runtime.mocks.gobot_log import log_json
+from bt_runtime.mocks.gobot_population import Child, sample_child
 from bt_runtime.spec import Tree, from_xml
+from bt_runtime.world import bind
+from bt_runtime.world import simulate as run_in
 
 ROOT = Path(__file__).resolve().parents[3]
 WORLD = load_world()
@@ -249,15 +251,17 @@ def test_both_trees_run_unchanged_and_decide_as_drawn(name: str) -> None:
 def test_abbreviated_leaves_bind_through_a_label_map() -> None:
     tree = tree_of('<Fallback><Sequence><SI/><F_S name="F+S"/></Sequence><B/></Fallback>',
                    '<Condition ID="SI"/><Action ID="F_S"/><Action ID="B"/>')
-    result = simulate_gobot(tree, WORLD, sample_child(WORLD, np.random.default_rng(1)),
-                            np.random.default_rng(1), seconds=20.0, labels=LABELS)
+    result = simulate_gobot(rename_leaves(tree, LABELS), WORLD,
+                            sample_child(WORLD, np.random.default_rng(1)),
+                            np.random.default_rng(1), seconds=20.0)
     ran = {a for s in result.steps for a in s.actions}
-    assert ran <= {"F+S", "B"} and ran
+    assert ran <= {"(follow-sounds)", "(bubbles)"} and ran
     assert any("sounds" in s.state["cues"] for s in result.steps  # type: ignore[operator]
-               if s.actions == ("F+S",))
-    with pytest.raises(LoadError, match=r"leaf 'SI' means nothing in the GoBot world"):
-        GobotWorld(WORLD, sample_child(WORLD, np.random.default_rng(1)),
-                   np.random.default_rng(1)).registry(tree)
+               if s.actions == ("(follow-sounds)",))
+    with pytest.raises(LoadError, match=r"a Condition leaf 'SI' is not registered by this "
+                                        r"world: it binds the conditions \(infant-robot"):
+        bind(tree, GobotWorld(WORLD, sample_child(WORLD, np.random.default_rng(1)),
+                              np.random.default_rng(1)).registration())
 
 
 def test_a_leaf_of_the_wrong_kind_is_a_located_error() -> None:
@@ -267,9 +271,11 @@ def test_a_leaf_of_the_wrong_kind_is_a_located_error() -> None:
                     '</root>', "t.xml")
     world = GobotWorld(WORLD, sample_child(WORLD, np.random.default_rng(1)),
                        np.random.default_rng(1), path="t.xml")
-    with pytest.raises(LoadError, match=r"^t.xml:3: error: leaf 'Bubbles' is an Action, but "
-                                        r"\(infant-activity stationary\) is a condition"):
-        world.registry(tree)
+    with pytest.raises(LoadError, match=r"^t.xml:3: error: leaf 'Bubbles' \('\(infant-activity "
+                                        r"stationary\)'\) is declared an Action in the tree's "
+                                        r"TreeNodesModel, but the world binds \(infant-activity "
+                                        r"stationary\) as a Condition"):
+        bind(tree, world.registration(), "t.xml")
 
 
 def test_a_halted_cue_stops_at_once() -> None:
@@ -293,8 +299,7 @@ def test_a_halted_cue_stops_at_once() -> None:
 def test_an_action_runs_its_duration_then_succeeds() -> None:
     child = sample_child(WORLD, np.random.default_rng(2))
     world = GobotWorld(WORLD, child, np.random.default_rng(2), seconds=10.0)
-    engine = Engine(one_action("bubbles"), world.registry(one_action("bubbles")))
-    steps = run(engine, world)
+    steps, _ = run_in(one_action("bubbles"), world)
     statuses = [str(s.status) for s in steps[:41]]
     assert statuses == ["RUNNING"] * 39 + ["SUCCESS", "RUNNING"]  # 4 s at 10 Hz
     assert all(s.state["cues"] == ["bubbles"] for s in steps)  # type: ignore[index]
@@ -322,7 +327,7 @@ def test_the_child_reacts_to_what_the_robot_does_not_to_the_tree() -> None:
     rng_a, rng_b = np.random.default_rng(4), np.random.default_rng(4)
     child = sample_child(WORLD, np.random.default_rng(40))
     a = simulate_gobot(TREES["S-BT"], WORLD, child, rng_a, seconds=60.0)
-    b = simulate_gobot(other, WORLD, child, rng_b, seconds=60.0, labels=LABELS)
+    b = simulate_gobot(rename_leaves(other, LABELS), WORLD, child, rng_b, seconds=60.0)
     assert poses(a, "child") == poses(b, "child")
     assert [s.state["cues"] for s in a.steps] == [s.state["cues"] for s in b.steps]  # type: ignore
 

@@ -8,7 +8,8 @@ from dataclasses import fields
 
 import pytest
 
-from bt_runtime.mocks.gobot_config import WorldError, default_world_text, load_world
+from bt_runtime.mocks.gobot_config import default_world_text, load_world
+from bt_runtime.parameters import WorldError
 
 WORLD = load_world()
 

@@ -9,8 +9,8 @@ import numpy as np
 
 from bt_runtime.mocks.gobot import simulate_gobot
 from bt_runtime.mocks.gobot_config import load_world
-from bt_runtime.mocks.gobot_population import sample_child
 from bt_runtime.mocks.gobot_log import PALETTE, log_json, run_svg
+from bt_runtime.mocks.gobot_population import sample_child
 from bt_runtime.mocks.table import read_states
 from bt_runtime.spec import from_xml
 

@@ -5,9 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bt_runtime.mocks.gobot_config import WorldError, load_world
-from bt_runtime.mocks.gobot_population import (CHILD_KEYS, child_from_text, interpolate,
-                                               parse_child, sample_child)
+from bt_runtime.mocks.gobot_config import load_world
+from bt_runtime.mocks.gobot_population import (
+    CHILD_KEYS,
+    child_from_text,
+    interpolate,
+    parse_child,
+    sample_child,
+)
+from bt_runtime.parameters import WorldError
 
 WORLD = load_world()
 

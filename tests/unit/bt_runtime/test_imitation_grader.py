@@ -13,8 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bt_runtime.mocks.imitation import child as kid
-from bt_runtime.mocks.imitation.grader import (GESTURES, Thresholds, grade, grade_one,
-                                               scores)
+from bt_runtime.mocks.imitation.grader import GESTURES, Thresholds, grade, grade_one, scores
 from bt_runtime.mocks.imitation.holt import HoltParameters, smooth
 from bt_runtime.mocks.imitation.skeleton import Frames, FramesError, arm, read_frames
 

@@ -13,7 +13,13 @@ from hypothesis import strategies as st
 
 from bt_runtime.mocks.imitation import child as kid
 from bt_runtime.mocks.imitation.grader import (
-    GESTURES, GradeError, Thresholds, grade, grade_one, recognize, window_scores,
+    GESTURES,
+    GradeError,
+    Thresholds,
+    grade,
+    grade_one,
+    recognize,
+    window_scores,
 )
 from bt_runtime.mocks.imitation.holt import smooth
 from bt_runtime.mocks.imitation.live import LiveGrader

@@ -11,12 +11,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import cli
-from bt_runtime.mocks import simulate
 from bt_runtime.mocks.imitation import child as kid
 from bt_runtime.mocks.imitation import nao
 from bt_runtime.mocks.imitation.skeleton import Frames
 from bt_runtime.mocks.imitation.world import ImitationWorld, draw_child
 from bt_runtime.spec import Tree, from_xml
+from bt_runtime.world import simulate
 
 ROOT = Path(__file__).resolve().parents[3]
 CONFIG = kid.load_config()

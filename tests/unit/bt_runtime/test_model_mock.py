@@ -51,13 +51,13 @@ def test_an_episodic_tree_in_its_world(tmp_path: Path,
     log = json.loads(logs[0])
     assert log["world"]["horizon"] is None and len(log["returns"]) == 400
     steps = log["steps"]
-    assert all({"episode", "step", "reward", "true_atoms", "actions"} <= set(s) for s in steps)
+    assert all({"episode", "step", "expected_reward", "true_atoms", "actions"} <= set(s) for s in steps)
     for step in steps:  # a press ends in a hit or after four; the tree presses before that
         over = "(hit)" in step["true_atoms"] or "(presses c4)" in step["true_atoms"]
         assert bool(step["actions"]) != over, step
     per_episode: dict[int, float] = {}
     for step in steps:
-        per_episode[step["episode"]] = per_episode.get(step["episode"], 0.0) + step["reward"]
+        per_episode[step["episode"]] = per_episode.get(step["episode"], 0.0) + step["expected_reward"]
     assert [round(per_episode[k], 9) for k in range(400)] == \
         [round(r, 9) for r in log["returns"]]
 
@@ -81,6 +81,8 @@ def test_leaves_the_model_lacks_are_an_error(tmp_path: Path,
     odd.write_text('<root BTCPP_format="4"><BehaviorTree ID="T"><Sequence>'
                    '<Dance name="(dance)"/></Sequence></BehaviorTree></root>')
     assert cli.main(["simulate", str(odd), "--mock", "model", "--domain", GOBOT]) == 1
-    assert "the model has no atom or action (dance)" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "odd.xml:1: error: leaf 'Dance' ('(dance)') is not registered by this world" in err
+    assert "the actions (follow), (keep-away)" in err
     assert cli.main(["simulate", str(odd), "--mock", "model"]) == 1
     assert "needs --domain" in capsys.readouterr().err

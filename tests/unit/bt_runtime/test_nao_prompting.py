@@ -7,6 +7,7 @@ import itertools
 import json
 from fractions import Fraction
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -15,16 +16,20 @@ from hypothesis import strategies as st
 
 from bt_runtime.mocks import nao_prompting as nao
 from bt_runtime.mocks.nao_session import (
-    assessment_screens, estimate_level, main_screens, session_tree,
+    assessment_screens,
+    estimate_level,
+    main_screens,
+    session_tree,
 )
-from bt_runtime.mocks.nao_world import Child, Profile, World, WorldError
+from bt_runtime.mocks.nao_world import Child, Profile, load_world
+from bt_runtime.parameters import WorldError
 from bt_runtime.spec import TreeError, from_xml
+from bt_runtime.world import start
 
 ROOT = Path(__file__).resolve().parents[3]
-WORLD_TEXT = (ROOT / "domains" / "nao_prompting_world.toml").read_text(encoding="utf-8")
 SESSION_TEXT = (ROOT / "domains" / "nao_prompting_session.xml").read_text(encoding="utf-8")
 PROMPTING_TEXT = (ROOT / "docs" / "nao_prompting.xml").read_text(encoding="utf-8")
-WORLD = World.from_toml(WORLD_TEXT)
+WORLD = load_world()
 
 # ---------------------------------------------------------------- eq. (1)
 
@@ -78,18 +83,28 @@ def test_the_world_file_loads_with_its_published_figures() -> None:
     assert sum(WORLD.population["name"]) == pytest.approx(1.0)
 
 
-@pytest.mark.parametrize("change, message", [
-    ("shifts_per_s = 0.10", "missing key child.gaze.shifts_per_s"),
-    ("at = 0.55", "child.response.at is a probability"),
-    ("name = [0.60, 0.20, 0.10, 0.05, 0.05]", "population.name must list 5 probabilities"),
+@pytest.mark.parametrize("text, message", [
+    ("[child.response]\nat = 1.55\n", r"^w.toml:2: error: 'child.response.at' must be at most 1, "
+                                       r"not 1.55"),
+    ("[population]\nname = [0.6, 0.2]\n", r"^w.toml:2: error: 'population.name' must be 5 "
+                                          r"numbers like"),
+    ("[population]\nname = [0.6, 0.2, 0.1, 0.0, 0.0]\n", r"^w.toml:2: error: 'population.name' "
+                                                      r"must list 5 probabilities that sum to 1"),
+    ("[session]\nhz = 0.0\n", r"^w.toml:2: error: 'session.hz' must be more than 0"),
+    ("[child.gaze]\nshifts = 0.1\n", r"^w.toml:2: error: unknown key 'child.gaze.shifts' "
+                                     r"\(known here: away, left"),
+    ("[session", r"^w.toml:1: error: not TOML"),
 ])
-def test_a_bad_world_file_names_its_key(change: str, message: str) -> None:
-    replacement = {"shifts_per_s = 0.10": "", "at = 0.55": "at = 1.55",
-                   "name = [0.60, 0.20, 0.10, 0.05, 0.05]": "name = [0.6, 0.2]"}[change]
+def test_a_bad_world_file_names_its_key_and_line(text: str, message: str) -> None:
     with pytest.raises(WorldError, match=message):
-        World.from_toml(WORLD_TEXT.replace(change, replacement, 1), "w.toml")
-    with pytest.raises(WorldError, match="not TOML"):
-        World.from_toml("[session", "w.toml")
+        load_world(text, "w.toml")
+
+
+def test_a_partial_world_file_changes_only_what_it_says() -> None:
+    world = load_world("[child.gaze]\nshifts_per_s = 0.25\n", "w.toml")
+    assert world.child.shifts_per_s == 0.25
+    assert world.as_json()["session"] == WORLD.as_json()["session"]
+    assert world.child.response == WORLD.child.response
 
 
 def two_name_calls_fail(rng: np.random.Generator, n: int) -> float:
@@ -175,17 +190,23 @@ def test_parse_child() -> None:
 # ---------------------------------------------------------------- one session, recorded
 
 
+def simulate_child(prompting: str, session: str, **options: Any) -> dict[str, Any]:
+    """One child's session from the texts of the prompting and session trees."""
+    return nao.simulate_session(from_xml(prompting, "<prompting>"),
+                                from_xml(session, "<session>"), WORLD, **options)
+
+
 @pytest.fixture(scope="module")
 def recorded() -> dict[str, object]:
-    return nao.simulate_child(PROMPTING_TEXT, SESSION_TEXT, WORLD_TEXT, profile=Profile(2, 3),
+    return simulate_child(PROMPTING_TEXT, SESSION_TEXT, profile=Profile(2, 3),
                               seed=11, first_mode="explore", first_screen="right")
 
 
 def test_the_same_seed_gives_the_same_log_byte_for_byte(recorded: dict[str, object]) -> None:
-    again = nao.simulate_child(PROMPTING_TEXT, SESSION_TEXT, WORLD_TEXT, profile=Profile(2, 3),
+    again = simulate_child(PROMPTING_TEXT, SESSION_TEXT, profile=Profile(2, 3),
                                seed=11, first_mode="explore", first_screen="right")
     assert json.dumps(again) == json.dumps(recorded)
-    other = nao.simulate_child(PROMPTING_TEXT, SESSION_TEXT, WORLD_TEXT, profile=Profile(2, 3),
+    other = simulate_child(PROMPTING_TEXT, SESSION_TEXT, profile=Profile(2, 3),
                                seed=12, first_mode="explore", first_screen="right",
                                record=False)
     assert other["trials"] != recorded["trials"]
@@ -271,7 +292,7 @@ ALWAYS_P1 = """<root BTCPP_format="4" main_tree_to_execute="P"><BehaviorTree ID=
 def test_the_mock_ends_a_sequence_itself_whatever_the_tree_does() -> None:
     # A tree that presses JATT p1 forever, in a session that asks it 7 times: at most 4
     # presses count, the rest are refused; on NAME it presses the wrong task and gives up.
-    log = nao.simulate_child(ALWAYS_P1, MINI.format(mode="assess"), WORLD_TEXT,
+    log = simulate_child(ALWAYS_P1, MINI.format(mode="assess"),
                              profile=Profile(5, 5), seed=3, first_mode="exploit",
                              first_screen="left", record=False)
     jatt, name = log["trials"]
@@ -289,7 +310,7 @@ def test_a_press_without_a_task_is_the_running_sequences_task() -> None:
     # NAME p1 in the NAME sequence, none refused for its task.
     tree = ALWAYS_P1.replace("Press_Jatt_P1", "Press_P1").replace("(press jatt p1)",
                                                                   "(press p1)")
-    log = nao.simulate_child(tree, MINI.format(mode="assess"), WORLD_TEXT,
+    log = simulate_child(tree, MINI.format(mode="assess"),
                              profile=Profile(5, 5), seed=3, first_mode="exploit",
                              first_screen="left", record=False)
     jatt, name = log["trials"]
@@ -304,7 +325,7 @@ def test_a_press_without_a_task_is_the_running_sequences_task() -> None:
 def test_the_compiled_tree_does_nothing_where_the_sequence_is_over() -> None:
     # Its first child returns SUCCESS at (hit) or (presses n4) without ticking an action
     # (the session's PromptingOver guards the same states).
-    from bt_runtime.engine import SUCCESS, Engine
+    from bt_runtime.engine import SUCCESS
     from bt_runtime.mocks.nao_story import Press, Trial
 
     tree = from_xml(PROMPTING_TEXT, "nao_prompting.xml")
@@ -319,13 +340,14 @@ def test_the_compiled_tree_does_nothing_where_the_sequence_is_over() -> None:
             trial.presses[-1].outcome = "hit"
         mock.current = trial
         mock.estimate = Profile(2, 2)
-        engine = Engine(tree, mock.registry(tree))
+        engine = start(tree, mock)
         assert engine.tick() is SUCCESS
         assert not list(engine.ticked_actions()), (mode, hit, presses)
 
 
 def test_an_unknown_action_is_a_clear_error() -> None:
     bad = ALWAYS_P1.replace("Press_Jatt_P1", "Dance").replace("(press jatt p1)", "(dance)")
-    with pytest.raises(TreeError, match="no action 'Dance'"):
-        nao.simulate_child(bad, MINI.format(mode="assess"), WORLD_TEXT, profile=Profile(1, 1),
+    with pytest.raises(TreeError, match=r"an Action leaf 'Dance' \('\(dance\)'\) is not "
+                                        r"registered by this world"):
+        simulate_child(bad, MINI.format(mode="assess"), profile=Profile(1, 1),
                            seed=0, record=False)

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from bt_runtime.engine import Engine
-from bt_runtime.mocks.table import TableMock
+from bt_runtime.mocks.table import TableWorld
 from bt_runtime.spec import TreeError, from_tree_text, from_xml
+from bt_runtime.world import start
 
 ROOT = Path(__file__).resolve().parents[3]
 SOURCES = [ROOT / "docs" / "gobot.xml", ROOT / "domains" / "gobot_manual.xml"]
@@ -42,8 +42,7 @@ def mutate(text: str, rng: random.Random) -> str:
 def run(text: str, tree_format: str) -> None:
     try:
         tree = from_xml(text, "m.xml") if tree_format == "xml" else from_tree_text(text, "m.tree")
-        mock = TableMock(list(STATE))
-        Engine(tree, mock.registry(tree), path=f"m.{tree_format}").tick()
+        start(tree, TableWorld(list(STATE)), path=f"m.{tree_format}").tick()
     except TreeError as error:
         assert str(error).startswith(("m.xml", "m.tree", "<tree>"))
 

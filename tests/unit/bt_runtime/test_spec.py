@@ -5,7 +5,15 @@ from __future__ import annotations
 import pytest
 
 from bt_runtime.spec import (
-    Node, Tree, TreeError, control, from_tree_text, from_xml, leaf, model_id, to_tree_text,
+    Node,
+    Tree,
+    TreeError,
+    control,
+    from_tree_text,
+    from_xml,
+    leaf,
+    model_id,
+    to_tree_text,
     to_xml,
 )
 

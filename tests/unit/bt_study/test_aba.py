@@ -10,8 +10,20 @@ import numpy as np
 import pytest
 
 from bt_runtime.mocks.aba import load_world, sessions
-from bt_study.aba import (LABELS, PAPER_CONFUSION, TABLE_I, Compiler, arm, errors,
-                          run_study, samples, scores, table_i, table_i_states, tree_choices)
+from bt_study.aba import (
+    LABELS,
+    PAPER_CONFUSION,
+    TABLE_I,
+    Compiler,
+    arm,
+    errors,
+    run_study,
+    samples,
+    scores,
+    table_i,
+    table_i_states,
+    tree_choices,
+)
 from bt_study.aba import results as study_results
 from bt_synth.options import Options
 from btsynth.cli.commands.learn import read_log

@@ -8,8 +8,14 @@ from itertools import permutations
 import numpy as np
 import pytest
 
-from bt_study.design import (balanced_orders, no_progress, plan_study, progress_line,
-                             sample_participants, williams_square)
+from bt_study.design import (
+    balanced_orders,
+    no_progress,
+    plan_study,
+    progress_line,
+    sample_participants,
+    williams_square,
+)
 from ppddl.errors import BtsynthError
 
 PHASES = ("control", "M-BT", "S-BT")

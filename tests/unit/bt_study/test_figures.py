@@ -12,8 +12,15 @@ import numpy as np
 import pytest
 
 from bt_study.errors import StudyError
-from bt_study.figures import (Bracket, Panel, box_figure, box_plot, panel,
-                              significant_brackets, stars)
+from bt_study.figures import (
+    Bracket,
+    Panel,
+    box_figure,
+    box_plot,
+    panel,
+    significant_brackets,
+    stars,
+)
 from bt_study.stats import analyse
 
 PHASES = ("control", "M-BT", "S-BT")

@@ -20,8 +20,22 @@ from bt_runtime.spec import from_xml
 from bt_study.errors import StudyError
 from bt_study.gobot import Condition, plan, results_json, run_sessions
 from bt_study.gobot_loop import (
-    EXPLORED, STUDY_LIMIT, LoopRun, Model, Sample, Settings, compile_text, decisions,
-    held_out, markov, random_robot, record_sessions, refit, run_loop, run_random, short,
+    EXPLORED,
+    STUDY_LIMIT,
+    LoopRun,
+    Model,
+    Sample,
+    Settings,
+    compile_text,
+    decisions,
+    held_out,
+    markov,
+    random_robot,
+    record_sessions,
+    refit,
+    run_loop,
+    run_random,
+    short,
 )
 from bt_study.gobot_loop_report import files
 from bt_synth import fit as fitting
@@ -113,9 +127,9 @@ def test_the_random_robot_takes_every_action_and_one_per_decision(written: Model
     taken = Counter(t.action for t in found.transitions)
     assert set(taken) == set(actions)
     assert len(found.transitions) > 30 and not found.skipped.get("several actions at once")
-    tree, bound = random_robot(actions)
+    tree = random_robot(actions)
     assert tree.counts()["total"] == 1 + 3 * len(actions)
-    assert {n.name for n in bound.root.walk() if n.is_leaf} == set(actions)
+    assert {n.name for n in tree.root.walk() if n.kind == "Action"} == set(actions)
 
 
 def test_held_out_children_see_the_same_stream_in_every_condition(written: Model) -> None:

@@ -39,7 +39,7 @@ WORLD = load_world()
 
 def condition(name: str, path: str) -> Condition:
     tree = from_xml((ROOT / path).read_text(), path)
-    return Condition(name, tree, path, (), tree.counts()["total"])
+    return Condition(name, tree, path, tree.counts()["total"])
 
 
 PAPER = [Condition("control", None, "inactive"), condition("M-BT", "domains/gobot_manual.xml"),

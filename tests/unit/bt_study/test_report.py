@@ -5,11 +5,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bt_study.report import (descriptives_table, format_anova, format_count, format_number,
-                             format_p, format_sphericity, format_tukey, measure_paragraph,
-                             summary_table)
-from bt_study.stats import (Relation, RMAnova, Sphericity, TukeyPair, analyse, count_paired,
-                            rm_anova)
+from bt_study.report import (
+    descriptives_table,
+    format_anova,
+    format_count,
+    format_number,
+    format_p,
+    format_sphericity,
+    format_tukey,
+    measure_paragraph,
+    summary_table,
+)
+from bt_study.stats import Relation, RMAnova, Sphericity, TukeyPair, analyse, count_paired, rm_anova
 
 PHASES = ("control", "M-BT", "S-BT")
 

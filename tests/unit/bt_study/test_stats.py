@@ -12,8 +12,17 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bt_study.errors import StudyError
-from bt_study.stats import (Relation, analyse, count_paired, describe, mauchly, rm_anova,
-                            signed_rank, tukey_p, tukey_paired)
+from bt_study.stats import (
+    Relation,
+    analyse,
+    count_paired,
+    describe,
+    mauchly,
+    rm_anova,
+    signed_rank,
+    tukey_p,
+    tukey_paired,
+)
 from ppddl.errors import BtsynthError
 
 pd = pytest.importorskip("pandas")

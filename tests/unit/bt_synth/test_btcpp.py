@@ -11,11 +11,11 @@ from dataclasses import replace
 from pathlib import Path
 
 import pytest
+from compiled import REFERENCE_CASES, ROOT, Compiled, compile_text, gobot, reference_case
 
 from bt_runtime.spec import to_xml
 from bt_synth.build import synthesize, verify
 from bt_synth.options import Terminal
-from compiled import REFERENCE_CASES, ROOT, Compiled, compile_text, gobot, reference_case
 
 bt = pytest.importorskip("behaviortreepy")
 

@@ -7,16 +7,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from compiled import REFERENCE_CASES, ROOT, compile_text, gobot, reference_case
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from test_mdp_properties import effect, literal
 
 import cli
-from bt_runtime.spec import Node, Tree, from_tree_text, from_xml, select
+from bt_runtime.spec import Node, Tree, from_tree_text, from_xml, select, select_all
 from bt_synth import build as build_module
-from bt_runtime.spec import select_all
 from bt_synth.build import VerificationError, verify
-from compiled import REFERENCE_CASES, ROOT, compile_text, gobot, reference_case
-from test_mdp_properties import effect, literal
 
 # The reference's figures (shared/reference/README.md): nodes of its `final` tree, and of
 # its `reorder` tree where one was made.

@@ -4,18 +4,18 @@ other two)", "neither a nor b" as "c" (`bt_synth.build.Complements` and `_child`
 from __future__ import annotations
 
 import pytest
+from compiled import ROOT, compile_text
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from test_build import random_domain
 
 from bt_runtime.spec import Node
 from bt_synth import pipeline
 from bt_synth.build import Complements, _child, synthesize, verify
 from bt_synth.options import Options
 from bt_synth.simplify import Cube
-from compiled import ROOT, compile_text
 from ppddl.ast import Domain, Problem
 from ppddl.parser import parse
-from test_build import random_domain
 
 # Three atoms of one exactly-one group (0, 1, 2) and a free one (3).
 GROUP = [1 << v for v in range(3)]

@@ -9,15 +9,15 @@ from functools import cache
 from pathlib import Path
 
 import pytest
+from compiled import REFERENCE_CASES, ROOT, gobot, reference_case
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import cli
-from bt_runtime.spec import FAILURE, RUNNING, Node, Tree, control, from_xml, leaf
-from bt_synth.diff import edit_distance, label
 from bt_runtime.dot import to_dot
 from bt_runtime.draw import tree_svg
-from compiled import REFERENCE_CASES, ROOT, gobot, reference_case
+from bt_runtime.spec import FAILURE, RUNNING, Node, Tree, control, from_xml, leaf
+from bt_synth.diff import edit_distance, label
 
 GOBOT = str(ROOT / "domains" / "gobot.ppddl")
 MANUAL = str(ROOT / "domains" / "gobot_manual.xml")

@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 import scipy.io
 import scipy.sparse as sp
+from test_reference import CASES, files, oracle
 
 import cli
 from bt_synth import export, pipeline
@@ -27,7 +28,6 @@ from bt_synth.options import REFERENCE, Options, StateSpace
 from bt_synth.solve import Solution
 from ppddl import decode, parse
 from ppddl.ast import Domain, Problem
-from test_reference import CASES, files, oracle
 
 ROOT = Path(__file__).resolve().parents[3]
 GOBOT = ROOT / "domains" / "gobot.ppddl"

@@ -16,11 +16,11 @@ from bt_synth import fit, pipeline
 from bt_synth.ground import Grounding, atom_text
 from bt_synth.model_numbers import Catalogue
 from bt_synth.options import Options
+from btsynth.cli.commands.learn import encode_like, read_log
+from btsynth.cli.files import Files
 from ppddl.ast import Domain, Probabilistic
 from ppddl.parser import parse
 from ppddl.resolve import Library
-from btsynth.cli.commands.learn import encode_like, read_log
-from btsynth.cli.files import Files
 
 ROOT = Path(__file__).resolve().parents[3]
 GOBOT = ROOT / "domains" / "gobot.ppddl"

@@ -9,8 +9,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from bt_synth.ground import ground
 from bt_synth import solve as solve_module
+from bt_synth.ground import ground
 from bt_synth.mdp import MDP, build
 from bt_synth.options import Solver, StateSpace
 from bt_synth.solve import _Stacked, solve

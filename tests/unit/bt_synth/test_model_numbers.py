@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
+from test_mdp_properties import problem_text
 
 from bt_synth import pipeline, sensitivity
 from bt_synth.mdp import MDP
@@ -15,8 +16,6 @@ from bt_synth.model_numbers import Catalogue
 from bt_synth.options import Options, StateSpace
 from ppddl import parse
 from ppddl.ast import Domain, Problem
-
-from test_mdp_properties import problem_text
 
 ROOT = Path(__file__).resolve().parents[3]
 

@@ -12,22 +12,22 @@ from dataclasses import replace
 from pathlib import Path
 
 import pytest
+from compiled import REFERENCE_CASES, Compiled, compile_text, gobot, reference_case
 from hypothesis import given, settings
+from test_btcpp import SMALL
+from test_build import random_domain
 
 import cli
-from bt_runtime.mocks import simulate
-from bt_runtime.mocks.table import TableMock
+from bt_runtime.mocks.table import TableWorld
+from bt_runtime.world import simulate
 from bt_synth.build import synthesize, verify
-from compiled import REFERENCE_CASES, Compiled, compile_text, gobot, reference_case
-from test_build import random_domain
-from test_btcpp import SMALL
 
 
 def check(compiled: Compiled, action_ticks: int = 1) -> None:
     mdp = compiled.mdp
     static = ["(" + " ".join(a) + ")" for a in mdp.grounding.static]
     states = [tuple(mdp.true_atoms(s)) + tuple(static) for s in range(mdp.n_states)]
-    steps, _ = simulate(compiled.synthesis.tree, TableMock(states, action_ticks))
+    steps, _ = simulate(compiled.synthesis.tree, TableWorld(states, action_ticks))
     assert len(steps) == mdp.n_states
     expected = verify(compiled.synthesis.tree, mdp, compiled.solution)
     names = [a.text for a in mdp.grounding.actions]
@@ -68,7 +68,7 @@ def test_actions_that_run_several_ticks_hold_the_tree() -> None:
     compiled = gobot()
     mdp = compiled.mdp
     states = [tuple(mdp.true_atoms(s)) for s in range(mdp.n_states)]
-    steps, _ = simulate(compiled.synthesis.tree, TableMock(states, action_ticks=3))
+    steps, _ = simulate(compiled.synthesis.tree, TableWorld(states, action_ticks=3))
     assert [str(s.status) for s in steps[:3]] == ["RUNNING", "RUNNING", "SUCCESS"]
     assert steps[0].actions == steps[1].actions == steps[2].actions
 

@@ -15,10 +15,10 @@ import cli
 from bt_synth import pipeline, sensitivity
 from bt_synth.model_numbers import Number
 from bt_synth.options import Options
+from btsynth.cli.files import Files
 from ppddl.ast import Domain, Probabilistic, Problem
 from ppddl.parser import parse
 from ppddl.resolve import Library
-from btsynth.cli.files import Files
 
 ROOT = Path(__file__).resolve().parents[3]
 GOBOT = ROOT / "domains" / "gobot.ppddl"

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from compiled import ROOT, Compiled, compile_model, compile_text
 
 import cli
 from bt_runtime.engine import RUNNING, SUCCESS, Engine, Registry
@@ -20,9 +21,8 @@ from bt_synth.build import STOP, synthesize, verify
 from bt_synth.errors import SolverError, VerificationError
 from bt_synth.options import Terminal
 from bt_synth.solve import improper, other_objective, solve
-from compiled import ROOT, Compiled, compile_model, compile_text
-from ppddl.parser import parse
 from ppddl.ast import Domain, Problem
+from ppddl.parser import parse
 
 FIXTURES = ROOT / "tests" / "fixtures"
 
