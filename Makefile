@@ -18,8 +18,8 @@ demo: install
 	mkdir -p out
 	$(BIN)/btsynth compile domains/gobot.ppddl -o out/gobot.xml --report out/gobot.json
 	$(BIN)/btsynth compile domains/gobot.ppddl --stop-after tree
-	$(BIN)/btsynth simulate out/gobot.xml --mock table --states domains/gobot_session.jsonl
-	$(BIN)/btsynth simulate out/gobot.xml --mock gobot --duration 8 --seed 1 --svg out/gobot_run.svg
+	$(BIN)/btsynth simulate table out/gobot.xml domains/gobot_session.jsonl
+	$(BIN)/btsynth simulate gobot out/gobot.xml --duration 8 --seed 1 --svg out/gobot_run.svg
 
 test: install
 	$(BIN)/python -m pytest -q -n auto -m "not reproduce"

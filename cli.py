@@ -23,8 +23,22 @@ COMMANDS = (check, model, trees, simulate, learn, study, grade)
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run `btsynth`; return the exit status (0 ok, 1 failure, 2 usage error)."""
-    parser = argument_parser()
-    args = parser.parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["simulate"] and "--mock" in argv:
+        where = argv.index("--mock")
+        world = argv[where + 1] if where + 1 < len(argv) else "WORLD"
+        print(f"btsynth simulate: the world comes first now: btsynth simulate {world} TREE "
+              "… (--mock is gone)", file=sys.stderr)
+        return 2
+    parser = argument_parser(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:
+        if getattr(args, "world", None) and args.command == "simulate":
+            print(f"btsynth simulate {args.world}: error: {' '.join(extra)}: not an option of "
+                  f"this world (`btsynth simulate {args.world} --help` lists its options)",
+                  file=sys.stderr)
+            return 2
+        parser.error(f"unrecognized arguments: {' '.join(extra)}")
     if args.command is None:
         parser.print_help(sys.stderr)
         return 2
@@ -42,14 +56,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 141
 
 
-def argument_parser() -> argparse.ArgumentParser:
+def argument_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
+    """The parser; `argv` names a world or study of the user's own, when it does."""
     parser = argparse.ArgumentParser(
         prog="btsynth",
         description="Compile a PPDDL model of a robot-child interaction into a behavior "
                     "tree that provably acts optimally under the model.")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
     for module in COMMANDS:
-        module.register(commands)
+        if module in (simulate, study):
+            module.register(commands, argv)
+        else:
+            module.register(commands)
     return parser
 
 

@@ -179,7 +179,7 @@ def fixtures() -> list[str]:
 def start_up() -> list[str]:
     """Wall time of whole commands in fresh processes, median of 5."""
     commands = [["--help"], ["compile", "domains/gobot.ppddl", "-o", "/tmp/bench-gobot.xml"],
-                ["simulate", "docs/gobot.xml", "--mock", "table", "--states",
+                ["simulate", "table", "docs/gobot.xml",
                  "domains/gobot_session.jsonl"]]
     rows = ["| command | median of 5 |", "|---|---|"]
     for arguments in commands:

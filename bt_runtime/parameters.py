@@ -18,8 +18,8 @@ from __future__ import annotations
 import math
 import re
 import tomllib
-from collections.abc import Mapping
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from importlib.resources import files
 from typing import Any
 
@@ -58,20 +58,20 @@ class Source:
 
 @dataclass(frozen=True)
 class Parameters:
-    """A world's parameters: the defaults with the user's file merged over them."""
+    """A world's parameters: the defaults with the user's files merged over them."""
 
     data: Mapping[str, Any]
-    defaults: Source
-    user: Source | None = None
-    _user_keys: frozenset[Key] = frozenset()
+    sources: tuple[Source, ...]  # the defaults, then each file merged over them, in order
+    origin: Mapping[Key, int] = field(default_factory=dict)  # key → the source that set it
 
     # ------------------------------------------------------------ where a value came from
 
     def where(self, key: str) -> tuple[str, int | None]:
-        """The file and line a value was read from (the user's file where it sets it)."""
+        """The file and line a value was read from (the last file that sets it)."""
         parts = tuple(key.split("."))
-        source = self.user if self.user is not None and any(
-            parts[:i] in self._user_keys for i in range(1, len(parts) + 1)) else self.defaults
+        found = [self.origin[parts[:i]] for i in range(len(parts), 0, -1)
+                 if parts[:i] in self.origin]
+        source = self.sources[found[0] if found else 0]
         return source.path, line_of(source.text, parts[:-1], parts[-1])
 
     def error(self, key: str, message: str) -> WorldError:
@@ -84,7 +84,7 @@ class Parameters:
         node: Any = self.data
         for part in key.split("."):
             if not isinstance(node, Mapping) or part not in node:
-                raise WorldError(f"no parameter '{key}' in this world", self.defaults.path)
+                raise WorldError(f"no parameter '{key}' in this world", self.sources[0].path)
             node = node[part]
         return node
 
@@ -100,15 +100,15 @@ class Parameters:
         value = self.value(key)
         if isinstance(value, bool) or not isinstance(value, (int, float)) or \
                 not math.isfinite(value):
-            raise self.error(key, f"must be a finite number, not {value!r}")
+            raise self.error(key, f"must be a finite number, not {_shown(value)}")
         if integer and not float(value).is_integer():
-            raise self.error(key, f"must be a whole number, not {value!r}")
+            raise self.error(key, f"must be a whole number, not {_shown(value)}")
         if low is not None and value < low:
-            raise self.error(key, f"must be at least {low:g}, not {value!r}")
+            raise self.error(key, f"must be at least {low:g}, not {_shown(value)}")
         if above is not None and value <= above:
-            raise self.error(key, f"must be more than {above:g}, not {value!r}")
+            raise self.error(key, f"must be more than {above:g}, not {_shown(value)}")
         if high is not None and value > high:
-            raise self.error(key, f"must be at most {high:g}, not {value!r}")
+            raise self.error(key, f"must be at most {high:g}, not {_shown(value)}")
         return float(value)
 
     def integer(self, key: str, *, low: int | None = None, high: int | None = None) -> int:
@@ -159,20 +159,26 @@ class Parameters:
         return value
 
 
-def load(defaults: Source, user: Source | None = None,
+def load(defaults: Source, user: Source | None = None, *, more: Sequence[Source] = (),
          free: frozenset[Key] = frozenset()) -> Parameters:
-    """The defaults, with the user's TOML (any subset of their keys) merged over them.
+    """The defaults, with the user's TOML (any subset of their keys) merged over them, then
+    each of `more` (a command line's `--set key=value`) over that.
 
     The tables named in `free` take keys the defaults do not have (tables keyed by a name
     the world defines elsewhere: the ABA world's emotions); the world checks those."""
     base = parse(defaults.text, defaults.path)
-    if user is None:
-        return Parameters(base, defaults)
-    over = parse(user.text, user.path)
-    written: set[Key] = set()
-    _check(over, base, (), user, written, free)
-    params = Parameters(_merge(base, over), defaults, user, frozenset(written))
-    _finite(params, params.data, ())
+    sources = (defaults, *([user] if user is not None else []), *more)
+    data: dict[str, Any] = base
+    origin: dict[Key, int] = {}
+    for index, source in enumerate(sources[1:], 1):
+        over = parse(source.text, source.path)
+        written: set[Key] = set()
+        _check(over, base, (), source, written, free)
+        origin.update(dict.fromkeys(written, index))
+        data = _merge(data, over)
+    params = Parameters(data, sources, origin)
+    if len(sources) > 1:
+        _finite(params, params.data, ())
     return params
 
 
@@ -258,6 +264,13 @@ def _check_list(value: object, want: list[Any], name: str, path: str,
         what = "numbers" if all(isinstance(w, float) for w in want) else "values"
         raise WorldError(f"'{name}' must be {len(want)} {what} like {want!r}, not "
                          f"{value!r}", path, line)
+
+
+def _shown(value: object) -> str:
+    """A value as a message shows it: numbers as people write them (1e+09, 0.5)."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return f"{value:g}"
+    return repr(value)
 
 
 def _same_kind(value: object, want: object) -> bool:

@@ -30,8 +30,11 @@ from __future__ import annotations
 
 import re
 from abc import ABC, abstractmethod
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from typing import ClassVar
+
+import numpy as np
 
 from bt_runtime.engine import (
     BUILTINS,
@@ -46,6 +49,7 @@ from bt_runtime.engine import (
     TickRecord,
 )
 from bt_runtime.engine import Leaf as Leaf
+from bt_runtime.parameters import Parameters
 from bt_runtime.spec import Node, Tree, model_id
 
 Check = Callable[[Leaf], bool]
@@ -147,7 +151,32 @@ class Registration:
 
 
 class World(ABC):
-    """A world a tree runs in (see the module docstring for the protocol)."""
+    """A world a tree runs in (see the module docstring for the protocol).
+
+    A world of one's own that `btsynth simulate` and `btsynth study` build by name
+    (`package.module:Name`, or a `btsynth.worlds` entry point) also has:
+
+    - `defaults`: the TOML text of its documented parameters (every number with its
+      source); a user's `--world FILE` is merged over it (`bt_runtime.parameters`);
+    - a constructor `Name(parameters, rng, person)`: the world of one run, its randomness
+      all from `rng`, with `person` the simulated person in it (None: drawn from `rng`);
+    - `draw_person(parameters, rng)`: a person of the world's population (a study's
+      participant), JSON-ready, drawn from `rng` alone;
+    - `measures(steps)`: what a study measures in a run (by name, numbers), from the run's
+      steps and the world's own state.
+    """
+
+    defaults: ClassVar[str] = ""
+
+    @classmethod
+    def draw_person(cls, parameters: Parameters, rng: np.random.Generator
+                    ) -> Mapping[str, object]:
+        """A person of this world's population (none by default)."""
+        return {}
+
+    def measures(self, steps: Sequence[Step]) -> Mapping[str, float]:
+        """The measures of a run of this world (none by default)."""
+        return {}
 
     @abstractmethod
     def registration(self) -> Registration:

@@ -1,7 +1,7 @@
 """The GoBot world: a TurtleBot2 with bubbles, lights and sounds, a child, toys, walls.
 
 The world the GoBot paper's trees ran in (GoBot paper §3.1-§3.2), as a mock the engine
-ticks a tree in (`btsynth simulate TREE --mock gobot`).  Continuous state lives here; each
+ticks a tree in (`btsynth simulate gobot TREE`).  Continuous state lives here; each
 tick of the engine's clock runs these named steps, in this order:
 
 1. **LIDAR scan** (RPLIDAR-A1, 10 Hz): gaps from the robot's body to walls, toys, the child.

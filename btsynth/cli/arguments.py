@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -25,16 +26,30 @@ if TYPE_CHECKING:
 
 
 def positive(kind: type[int] | type[float]) -> Callable[[str], float]:
+    """An option's value: a finite number above 0 (a rate, a duration, a count)."""
     def parse(text: str) -> float:
         try:
             value = kind(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"not a number: {text}") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"must be a finite number, not {text}")
         if not value > 0:
             raise argparse.ArgumentTypeError(f"must be positive, not {text}")
         return value
 
     return parse
+
+
+def seed(text: str) -> int:
+    """A seed: a whole number from 0 (numpy's generators take no negative seed)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"a seed is a whole number, not {text}") from None
+    if not 0 <= value < 2 ** 128:
+        raise argparse.ArgumentTypeError(f"a seed is a whole number from 0, not {text}")
+    return value
 
 
 def dialect_arguments(parser: argparse.ArgumentParser) -> argparse._ArgumentGroup:

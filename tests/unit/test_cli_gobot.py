@@ -1,4 +1,4 @@
-"""`btsynth simulate --mock gobot` and `btsynth study gobot`: output, logs, files, errors."""
+"""`btsynth simulate gobot` and `btsynth study gobot`: output, logs, files, errors."""
 
 from __future__ import annotations
 
@@ -27,12 +27,12 @@ def run(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, 
     return status, captured.out, captured.err
 
 
-# ---------------------------------------------------------------- simulate --mock gobot
+# ---------------------------------------------------------------- simulate gobot
 
 
 def test_simulate_prints_every_second_and_the_measures(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    status, out, err = run(["simulate", SYNTHESIZED, "--mock", "gobot", "--duration", "12",
+    status, out, err = run(["simulate", "gobot", SYNTHESIZED, "--duration", "12",
                             "--seed", "4", "--svg", str(tmp_path / "run.svg")], capsys)
     assert status == 0, err
     lines = out.splitlines()
@@ -50,7 +50,7 @@ def test_simulate_prints_every_second_and_the_measures(
 def test_simulate_log_atoms_are_what_the_logged_positions_say(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     log = tmp_path / "run.json"
-    status, _, err = run(["simulate", MANUAL, "--mock", "gobot", "--duration", "40",
+    status, _, err = run(["simulate", "gobot", MANUAL, "--duration", "40",
                           "--seed", "2", "--json", str(log)], capsys)
     assert status == 0, err
     data: dict[str, Any] = json.loads(log.read_text())
@@ -84,7 +84,7 @@ def test_simulate_is_byte_identical_for_a_seed(tmp_path: Path,
     texts = []
     for name in ("a", "b", "c"):
         seed = "9" if name != "c" else "10"
-        assert run(["simulate", MANUAL, "--mock", "gobot", "--duration", "5", "--seed", seed,
+        assert run(["simulate", "gobot", MANUAL, "--duration", "5", "--seed", seed,
                     "--json", str(tmp_path / f"{name}.json")], capsys)[0] == 0
         texts.append((tmp_path / f"{name}.json").read_bytes())
     assert texts[0] == texts[1] != texts[2]
@@ -94,7 +94,7 @@ def test_simulate_takes_a_child_and_a_world(tmp_path: Path,
                                             capsys: pytest.CaptureFixture[str]) -> None:
     world = tmp_path / "w.toml"
     world.write_text("[space]\nmats_x = 9\n")
-    status, out, err = run(["simulate", MANUAL, "--mock", "gobot", "--duration", "2",
+    status, out, err = run(["simulate", "gobot", MANUAL, "--duration", "2",
                             "--world", str(world), "--child", "age=6,seed=3",
                             "--json", str(tmp_path / "log.json")], capsys)
     assert status == 0, err
@@ -112,7 +112,7 @@ def test_simulate_errors_are_one_clear_line(extra: list[str], message: str, tmp_
                                             capsys: pytest.CaptureFixture[str]) -> None:
     (tmp_path / "w.toml").write_text("[robot]\nwings = 2\n")
     extra = [str(tmp_path / "w.toml") if a == "WORLD" else a for a in extra]
-    status, out, err = run(["simulate", MANUAL, "--mock", "gobot", "--duration", "1"] + extra,
+    status, out, err = run(["simulate", "gobot", MANUAL, "--duration", "1"] + extra,
                            capsys)
     assert status == 1 and out == ""
     assert message in err and "Traceback" not in err and len(err.splitlines()) == 1
@@ -122,8 +122,8 @@ def test_a_tree_with_a_leaf_the_world_does_not_know(tmp_path: Path,
                                                     capsys: pytest.CaptureFixture[str]) -> None:
     tree = tmp_path / "dance.xml"
     tree.write_text(DANCE)
-    status, _, err = run(["simulate", str(tree), "--mock", "gobot", "--duration", "1"], capsys)
-    assert status == 1 and "means nothing in the GoBot world" in err and str(tree) in err
+    status, _, err = run(["simulate", "gobot", str(tree), "--duration", "1"], capsys)
+    assert status == 1 and "is not registered by this world" in err and str(tree) in err
 
 
 # ---------------------------------------------------------------- study gobot
@@ -170,7 +170,7 @@ def test_study_prints_the_tests(tmp_path: Path, capsys: pytest.CaptureFixture[st
     (["--tree", "control=TREE"], "control is the inactive robot"),
     (["--tree", "x=missing.xml"], "missing.xml: cannot read"),
     (["--tree", "x=TXT"], "read trees from .xml (BT.CPP) or .tree"),
-    (["--tree", "x=DANCE"], "means nothing in the GoBot world"),
+    (["--tree", "x=DANCE"], "is not registered by this world"),
     (["--world", "WORLD"], "w.toml:2: error: 'robot.keep_away_range' must be a number"),
     (["--domain", "missing.ppddl"], "missing.ppddl"),
 ])

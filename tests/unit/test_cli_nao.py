@@ -1,4 +1,4 @@
-"""The NAO commands: `simulate --mock nao-prompting | nao-imitation`, `study nao-prompting |
+"""The NAO commands: `simulate nao-prompting | nao-imitation`, `study nao-prompting |
 nao-imitation`, `grade`; their output, files, seeds and errors; the committed NAO trees and
 pictures are what the commands make today."""
 
@@ -33,7 +33,7 @@ def run(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, 
 def test_simulate_prompting_prints_every_press(tmp_path: Path,
                                                capsys: pytest.CaptureFixture[str]) -> None:
     log = tmp_path / "run.json"
-    status, out, _ = run(["simulate", PROMPTING, "--mock", "nao-prompting", "--child",
+    status, out, _ = run(["simulate", "nao-prompting", PROMPTING, "--child",
                           "f_jatt=2,f_name=3", "--seed", "4", "--json", str(log)], capsys)
     assert status == 0
     lines = out.splitlines()
@@ -57,7 +57,7 @@ def test_simulate_prompting_same_seed_same_log(tmp_path: Path,
                                                capsys: pytest.CaptureFixture[str]) -> None:
     outs = []
     for seed in (7, 7, 8):
-        status, out, _ = run(["simulate", PROMPTING, "--mock", "nao-prompting", "--seed",
+        status, out, _ = run(["simulate", "nao-prompting", PROMPTING, "--seed",
                               str(seed)], capsys)
         assert status == 0
         outs.append(out)
@@ -69,17 +69,16 @@ def test_simulate_prompting_same_seed_same_log(tmp_path: Path,
     (["--child", "f_jatt=9,f_name=1"], "--child takes f_jatt=L,f_name=L with levels 1-5"),
     (["--child", "f_jatt=2"], "--child needs both f_jatt and f_name"),
     (["--session", "missing.xml"], "missing.xml: cannot read"),
-    (["--world", "WORLD"], "WORLD: error: missing key session.hz"),
+    (["--world", "WORLD"], "WORLD:2: error: unknown key 'session.snippets' (known here: "),
     (["--svg", "run.png"], "run.png: the timeline is an .svg file"),
-    (["--trace"], "--trace: the NAO prompting world prints the robot's log"),
 ])
 def test_simulate_prompting_errors(extra: list[str], message: str, tmp_path: Path,
                                    capsys: pytest.CaptureFixture[str]) -> None:
     world = tmp_path / "world.toml"
-    world.write_text("[session]\nsnippet_s = 12.0\n")
+    world.write_text("[session]\nsnippets = 12.0\n")
     extra = [str(world) if a == "WORLD" else str(tmp_path / a) if a.endswith((".xml", ".png"))
              else a for a in extra]
-    status, _, err = run(["simulate", PROMPTING, "--mock", "nao-prompting", *extra], capsys)
+    status, _, err = run(["simulate", "nao-prompting", PROMPTING, *extra], capsys)
     assert status == 1
     assert message.replace("WORLD", "world.toml") in err.replace(str(tmp_path) + "/", ""), err
     assert "Traceback" not in err
@@ -92,12 +91,12 @@ def test_simulate_prompting_refuses_a_tree_it_cannot_run(tmp_path: Path,
     tree.write_text('<root BTCPP_format="4" main_tree_to_execute="P"><BehaviorTree ID="P">'
                     '<Dance name="(dance)"/></BehaviorTree><TreeNodesModel>'
                     '<Action ID="Dance"/></TreeNodesModel></root>')
-    status, _, err = run(["simulate", str(tree), "--mock", "nao-prompting"], capsys)
-    assert status == 1 and "no action 'Dance' ((dance))" in err
+    status, _, err = run(["simulate", "nao-prompting", str(tree)], capsys)
+    assert status == 1 and "an Action leaf 'Dance' ('(dance)') is not registered" in err
     session = tmp_path / "session.xml"
     session.write_text('<root BTCPP_format="4" main_tree_to_execute="S"><BehaviorTree ID="S">'
                        '<EndSession/></BehaviorTree></root>')
-    status, _, err = run(["simulate", PROMPTING, "--mock", "nao-prompting", "--session",
+    status, _, err = run(["simulate", "nao-prompting", PROMPTING, "--session",
                           str(session)], capsys)
     assert status == 1 and 'no <SubTree ID="Prompting"/>' in err
 
@@ -109,7 +108,7 @@ def test_simulate_imitation_prints_speech_and_trials(tmp_path: Path,
                                                      capsys: pytest.CaptureFixture[str]
                                                      ) -> None:
     log = tmp_path / "run.json"
-    args = ["simulate", IMITATION, "--mock", "nao-imitation", "--child", "td,skill=0.5",
+    args = ["simulate", "nao-imitation", IMITATION, "--child", "td,skill=0.5",
             "--gestures", "wave,reach-out", "--seed", "3", "--json", str(log)]
     status, out, _ = run(args, capsys)
     assert status == 0
@@ -130,7 +129,7 @@ def test_simulate_imitation_prints_speech_and_trials(tmp_path: Path,
 
 
 def test_simulate_imitation_same_seed_same_run(capsys: pytest.CaptureFixture[str]) -> None:
-    outs = [run(["simulate", IMITATION, "--mock", "nao-imitation", "--seed", str(s)], capsys)[1]
+    outs = [run(["simulate", "nao-imitation", IMITATION, "--seed", str(s)], capsys)[1]
             for s in (5, 5, 6)]
     assert outs[0] == outs[1] != outs[2]
     assert "ASD child" in outs[0]  # the default profile
@@ -142,14 +141,14 @@ def test_simulate_imitation_same_seed_same_run(capsys: pytest.CaptureFixture[str
     (["--child", "age=40"], "--child: age is a number from 2.5 to 18, not '40'"),
     (["--child", "hand=both"], "--child: hand is right or left, not 'both'"),
     (["--child", "speed=3"], "--child takes td, asd or profile=, age=, skill=, hand= pairs"),
-    (["--world", "WORLD"], "WORLD: error: missing or malformed entry"),
+    (["--world", "WORLD"], "WORLD:2: error: 'kinect.fps' must be at most 1000, not 1e+09"),
 ])
 def test_simulate_imitation_errors(extra: list[str], message: str, tmp_path: Path,
                                    capsys: pytest.CaptureFixture[str]) -> None:
     world = tmp_path / "world.toml"
-    world.write_text("[kinect]\nfps = 30.0\n")
+    world.write_text("[kinect]\nfps = 1e9\n")
     extra = [str(world) if a == "WORLD" else a for a in extra]
-    status, _, err = run(["simulate", IMITATION, "--mock", "nao-imitation", *extra], capsys)
+    status, _, err = run(["simulate", "nao-imitation", IMITATION, *extra], capsys)
     assert status == 1
     assert message.replace("WORLD", str(world)) in err, err
 

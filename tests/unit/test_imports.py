@@ -131,7 +131,7 @@ def test_the_rules_see_a_violation(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("arguments", [
     ["--help"],
-    ["simulate", "docs/gobot.xml", "--mock", "table", "--states", "domains/gobot_session.jsonl"],
+    ["simulate", "table", "docs/gobot.xml", "domains/gobot_session.jsonl"],
 ])
 def test_light_commands_load_no_heavy_library(arguments: list[str]) -> None:
     """`btsynth --help` and `simulate` start without scipy or sympy (issue 10): a CLI run

@@ -7,8 +7,10 @@ run (`study`); `STUDIES` names them.  Every study takes a seed and an output fol
 from __future__ import annotations
 
 import importlib
+from collections.abc import Sequence
 from pathlib import Path
 
+from btsynth.cli.arguments import seed
 from btsynth.cli.commands import Commands
 
 STUDIES: dict[str, str] = {"aba": "btsynth.cli.studies.aba", "gobot": "btsynth.cli.studies.gobot",
@@ -18,7 +20,7 @@ STUDIES: dict[str, str] = {"aba": "btsynth.cli.studies.aba", "gobot": "btsynth.c
 """`btsynth study NAME` → the module that runs that study."""
 
 
-def register(commands: Commands) -> None:
+def register(commands: Commands, argv: Sequence[str] = ()) -> None:
     parser = commands.add_parser(
         "study", help="run a paper's study in simulation and analyse it",
         description="Run the study of one of the papers with simulated participants, "
@@ -29,7 +31,7 @@ def register(commands: Commands) -> None:
         module = importlib.import_module(STUDIES[name])
         sub = studies.add_parser(name, help=module.__doc__.splitlines()[0] if module.__doc__
                                  else None)
-        sub.add_argument("--seed", type=int, default=0, help="the study's seed (default 0)")
+        sub.add_argument("--seed", type=seed, default=0, help="the study's seed (default 0)")
         sub.add_argument("--out", type=Path, required=True, metavar="DIR",
                          help="the folder to write results.json, figures and report.md to")
         module.add_arguments(sub)

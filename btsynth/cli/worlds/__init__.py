@@ -1,17 +1,82 @@
-"""The worlds of `btsynth simulate --mock NAME`, one module each (`add_arguments`, `simulate`)."""
+"""The worlds of `btsynth simulate WORLD TREE`, one module each (`add_arguments`, `simulate`).
+
+Every world has its own options: an option a world does not read is a usage error, never
+silently ignored.  The options several worlds share are made here, by `common`, so that
+they mean the same everywhere.  A user's own world (`package.module:Name`, or a name under
+the `btsynth.worlds` entry point) goes through `plugin`.
+"""
 
 from __future__ import annotations
 
+import argparse
+import sys
+import sysconfig
 from pathlib import Path
 
+from btsynth.cli.arguments import positive, seed
+
 ROOT = Path(__file__).resolve().parents[3]
-"""The repository: the bundled models, trees and world files are under ROOT/domains."""
+"""The source tree, in a checkout or an editable install."""
+
+WORLDS = {"gobot": "btsynth.cli.worlds.gobot", "model": "btsynth.cli.worlds.model",
+          "nao-imitation": "btsynth.cli.worlds.nao_imitation",
+          "nao-prompting": "btsynth.cli.worlds.nao_prompting",
+          "table": "btsynth.cli.worlds.table"}
+"""`btsynth simulate NAME` → the module that runs that bundled world."""
+
+
+def bundled(name: str) -> Path:
+    """A file btsynth ships under domains/ (models, hand-written trees, sessions): in the
+    checkout when there is one, else where `pip install` put the data files."""
+    here = ROOT / "domains" / name
+    if here.exists():
+        return here
+    installed = Path(sysconfig.get_path("data")) / "share" / "btsynth" / "domains" / name
+    return installed if installed.exists() else here
 
 
 def shown(path: Path) -> str:
-    """A bundled file by its place in the repository (the same in any checkout), any other
-    file as given."""
-    try:
-        return str(path.resolve().relative_to(ROOT))
-    except ValueError:
-        return str(path)
+    """A bundled file by its place in the repository (the same in any checkout and
+    install), any other file as given."""
+    resolved = path.resolve()
+    for base in (ROOT, Path(sysconfig.get_path("data")) / "share" / "btsynth"):
+        try:
+            return str(resolved.relative_to(base.resolve()))
+        except ValueError:
+            continue
+    return str(path)
+
+
+def common(parser: argparse.ArgumentParser, *, trace: bool = True, svg: bool = True,
+           world: str | None = None, duration: str | None = None,
+           child: str | None = None) -> None:
+    """The options of a world that reads them: the tree, the clock, the seed, the outputs,
+    and (where the world has them) its parameter file, its duration and its person."""
+    parser.add_argument("tree", type=Path, metavar="TREE", help="the tree (.xml or .tree)")
+    parser.add_argument("--hz", type=positive(float), default=10.0,
+                        help="tick rate of the simulated clock (default 10)")
+    parser.add_argument("--seed", type=seed, default=0,
+                        help="the seed of the world's randomness (default 0): the same seed "
+                             "gives the same run, byte for byte")
+    parser.add_argument("--labels", type=Path, metavar="FILE",
+                        help="label map for abbreviated leaves (as for render)")
+    parser.add_argument("--json", type=Path, metavar="FILE",
+                        help="write the run's log (JSON; DESIGN.md §9)")
+    if trace:
+        parser.add_argument("--trace", action="store_true",
+                            help="also print the status of every node ticked")
+    if svg:
+        parser.add_argument("--svg", type=Path, metavar="FILE", help="draw the run (.svg)")
+        parser.add_argument("--title", help="a caption above the picture")
+    if world is not None:
+        parser.add_argument("--world", type=Path, metavar="FILE",
+                            help=f"TOML merged key by key over the documented {world}")
+    if duration is not None:
+        parser.add_argument("--duration", type=positive(float), metavar="S",
+                            help=f"simulated seconds ({duration})")
+    if child is not None:
+        parser.add_argument("--child", metavar="TEXT", help=child)
+
+
+def warn(text: str) -> None:
+    print(f"warning: {text}", file=sys.stderr)

@@ -1,4 +1,4 @@
-"""`btsynth simulate TREE --mock gobot`: the GoBot world, a TurtleBot2 and a child at play.
+"""`btsynth simulate gobot TREE`: the GoBot world, a TurtleBot2 and a child at play.
 
 The world of `bt_runtime.mocks.gobot` (GoBot paper §3: Kobuki base, LIDAR stop, overhead
 tracking, the paper's zones and motion floor, a simulated child), its parameters from
@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from btsynth.cli.files import read_labels, read_text, read_tree, write
+from btsynth.cli.worlds import common
 from btsynth.errors import BtsynthError
 
 if TYPE_CHECKING:
@@ -38,7 +39,10 @@ SHORT = {
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """GoBot reads the common --world, --child, --duration and --seed."""
+    common(parser, world="GoBot world (bt_runtime/mocks/gobot_world.toml)",
+           duration=f"default {DURATION:g}, one phase of the study",
+           child="the simulated child: key=value traits (age=3.5,seed=7, ...) (default: "
+                 "drawn from the world's population with --seed)")
 
 
 def load(path: Path | None) -> World:

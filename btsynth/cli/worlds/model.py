@@ -1,5 +1,11 @@
-"""`btsynth simulate --mock model --domain D [--problem P]`: the tree in the world its model
-describes, episode after episode, and what it earns there next to what `solve` says."""
+"""`btsynth simulate model TREE --domain D`: the tree in the world its model describes.
+
+Episode after episode, and what it earns there next to what `solve` says.
+
+The model world (`bt_runtime.mocks.model`) samples each successor from the MDP of D (built
+with the same model options as `compile`); each step earns the model's expected reward
+R(s, a) of the action taken (rewards are not sampled), and the log says so.
+"""
 
 from __future__ import annotations
 
@@ -10,7 +16,8 @@ import sys
 from typing import TYPE_CHECKING
 
 from btsynth.cli.arguments import model_arguments, positive
-from btsynth.cli.files import read_labels, read_tree, write_json
+from btsynth.cli.files import read_labels, read_tree, write, write_json
+from btsynth.cli.worlds import common
 from btsynth.errors import BtsynthError
 
 if TYPE_CHECKING:
@@ -21,9 +28,9 @@ SHOWN_EPISODES = 10
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    model_arguments(parser, positional=False, states_flag="--state-space",
-                    domain_help="the model the world samples (--mock model)")
-    group = parser.add_argument_group("--mock model")
+    common(parser)
+    model_arguments(parser, positional=False, domain_help="the model the world samples")
+    group = parser.add_argument_group("the episodes")
     group.add_argument("--episodes", type=positive(int), default=1, metavar="K",
                        help="episodes to run (default 1)")
     group.add_argument("--horizon", type=positive(int), metavar="H",
@@ -39,12 +46,15 @@ def simulate(args: argparse.Namespace) -> int:
     """Run the tree for `--episodes` episodes in the MDP of `--domain`."""
     import numpy as np
 
+    from bt_runtime.engine import describe
     from bt_runtime.mocks.model import ModelWorld, horizon_for
     from bt_runtime.world import simulate
     from bt_synth.pipeline import Stage
     from btsynth.cli.commands.model import need, run_model
     if args.domain is None:
-        raise BtsynthError("btsynth simulate --mock model needs --domain DOMAIN")
+        raise BtsynthError("btsynth simulate model needs --domain DOMAIN")
+    if args.svg is not None and args.svg.suffix.lower() != ".svg":
+        raise BtsynthError(f"{args.svg}: the timeline is an .svg file")
     tree = read_tree(args.tree, read_labels(args.labels))
     result, _ = run_model(args, Stage.SOLVE, args.domain, args.problem)
     mdp, solution = need(result.mdp), need(result.solution)
@@ -55,7 +65,13 @@ def simulate(args: argparse.Namespace) -> int:
     horizon = args.horizon or horizon_for(solution.discount)
     world = ModelWorld(_model(mdp, solution.discount), start, np.random.default_rng(args.seed),
                        args.episodes, horizon)
-    steps, _ = simulate(tree, world, hz=args.hz, path=str(args.tree))
+    steps, engine = simulate(tree, world, hz=args.hz, path=str(args.tree))
+    if args.trace:
+        for step in steps:
+            print(f"tick {step.tick}: {' '.join(step.true_atoms)} -> "
+                  f"{' '.join(step.actions) or '-'}")
+            for line in describe(step.record, engine.nodes):
+                print("    " + line)
     returns = np.array(world.returns)
     print(f"{'episode':>7}  {'steps':>5}  return")
     for k in range(min(SHOWN_EPISODES, len(returns))):
@@ -67,8 +83,9 @@ def simulate(args: argparse.Namespace) -> int:
     value = float(solution.values[start])
     kind = "total" if solution.discount == 1 else f"discounted (γ = {solution.discount:g})"
     cut = f", at most {horizon} steps each" if horizon else ""
-    print(f"{len(returns)} episodes{cut}: mean {kind} return {mean:.4f} ± {error:.4f} (s.e.); "
-          f"solve's value of the start state {value:.4f}"
+    print(f"{len(returns)} episodes{cut}: mean {kind} return {mean:.4f} ± {error:.4f} (s.e.; "
+          f"successors sampled, each step's expected reward); solve's value of the start "
+          f"state {value:.4f}"
           + (f" ({(mean - value) / error:+.1f} s.e.)" if error > 0 else ""))
     if world.stopped:
         print(f"note: in {world.stopped} episodes the tree ticked no action where the task "
@@ -83,6 +100,10 @@ def simulate(args: argparse.Namespace) -> int:
                       "episodes": args.episodes, "value": value},
             "returns": [float(r) for r in returns],
             "steps": [step.as_json() for step in steps]})
+    if args.svg:
+        from bt_runtime.timeline import timeline
+        write(args.svg, timeline(steps, args.title or f"{args.tree.name} in the world of "
+                                                      f"{args.domain.name}, seed {args.seed}"))
     return 0
 
 

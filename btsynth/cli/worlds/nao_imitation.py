@@ -1,4 +1,4 @@
-"""`btsynth simulate TREE --mock nao-imitation`: NAO's imitation trials with one child.
+"""`btsynth simulate nao-imitation TREE`: NAO's imitation trials with one child.
 
 Zheng et al. 2014 (../shared/papers/nao_imitation.txt, §III.B, Fig. 4): TREE is the
 compiled trial flow (`btsynth compile domains/nao_imitation.ppddl`), run for each gesture
@@ -16,12 +16,15 @@ from __future__ import annotations
 import argparse
 
 from btsynth.cli.files import read_labels, read_text, read_tree, write, write_json
-from btsynth.cli.worlds import shown
+from btsynth.cli.worlds import common, shown
 from btsynth.errors import BtsynthError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    group = parser.add_argument_group("--mock nao-imitation")
+    common(parser, trace=False, world="NAO imitation world (bt_runtime/mocks/imitation/world.toml)",
+           child="the simulated child: td, asd, or profile=...,age=...,skill=...,hand=... "
+                 "(default: asd, drawn with --seed)")
+    group = parser.add_argument_group("the trials")
     group.add_argument("--gestures", metavar="LIST",
                        help="NAO imitation: the gestures in order, comma-separated, of wave, "
                             "raise-one, raise-two, reach-out (default: two drawn, a "
@@ -51,9 +54,6 @@ def simulate(args: argparse.Namespace) -> int:
     from bt_runtime.mocks.imitation.world import ImitationWorld, child_from_text
     from bt_runtime.world import simulate as tick_all
 
-    if args.trace:
-        raise BtsynthError("--trace: the NAO imitation world prints the trials; --json FILE "
-                           "writes every tick")
     tree = read_tree(args.tree, read_labels(args.labels))
     config = kid.load_config() if args.world is None else kid.load_config(
         read_text(args.world), str(args.world))

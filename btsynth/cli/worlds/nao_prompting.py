@@ -1,4 +1,4 @@
-"""`btsynth simulate TREE --mock nao-prompting`: one child's storytelling session with NAO.
+"""`btsynth simulate nao-prompting TREE`: one child's storytelling session with NAO.
 
 Baraka et al. (../shared/papers/nao_prompting.txt): TREE is the compiled prompting tree
 (`btsynth compile domains/nao_prompting.ppddl`); the session tree (`--session`, default
@@ -19,14 +19,18 @@ from pathlib import Path
 from typing import Any
 
 from btsynth.cli.files import read_labels, read_text, read_tree, write, write_json
-from btsynth.cli.worlds import ROOT, shown
+from btsynth.cli.worlds import bundled, common, shown
 from btsynth.errors import BtsynthError
 
-SESSION = ROOT / "domains" / "nao_prompting_session.xml"
+SESSION = "nao_prompting_session.xml"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    group = parser.add_argument_group("--mock nao-prompting")
+    common(parser, trace=False,
+           world="NAO prompting world (bt_runtime/mocks/nao_prompting_world.toml)",
+           child="the simulated child's true profile, f_jatt=L,f_name=L with levels 1-5 "
+                 "(default: drawn from the world's population with --seed)")
+    group = parser.add_argument_group("the session")
     group.add_argument("--session", type=Path, metavar="FILE",
                        help="NAO prompting: the session tree that runs TREE as its "
                             "Prompting SubTree (default domains/nao_prompting_session.xml)")
@@ -42,11 +46,8 @@ def simulate(args: argparse.Namespace) -> int:
     from bt_runtime.mocks.nao_prompting import parse_child, run_session, simulation_json
     from bt_runtime.mocks.nao_world import World, load_world
 
-    if args.trace:
-        raise BtsynthError("--trace: the NAO prompting world prints the robot's log; "
-                           "--json FILE writes every tick")
     prompting = read_tree(args.tree, read_labels(args.labels))
-    session_path: Path = args.session or SESSION
+    session_path: Path = args.session or bundled(SESSION)
     session = read_tree(session_path)
     world = load_world() if args.world is None else load_world(read_text(args.world),
                                                                str(args.world))

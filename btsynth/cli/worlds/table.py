@@ -1,4 +1,10 @@
-"""`btsynth simulate --mock table`: a scripted sequence of world states, one per tick."""
+"""`btsynth simulate table TREE STATES`: a scripted sequence of world states, one per tick.
+
+The table world (`bt_runtime.mocks.table`) replays STATES, one per tick: JSON lines
+{"true_atoms": ["(atom ...)", ...]}, the JSON that --json writes, or CSV with a column per
+atom.  Its atoms are its conditions; any other leaf is an action that runs --action-ticks
+ticks.
+"""
 
 from __future__ import annotations
 
@@ -8,18 +14,19 @@ from pathlib import Path
 
 from btsynth.cli.arguments import positive
 from btsynth.cli.files import read_labels, read_text, read_tree, write, write_json
+from btsynth.cli.worlds import common
 from btsynth.errors import BtsynthError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    group = parser.add_argument_group("--mock table")
-    group.add_argument("--states", type=Path, metavar="FILE",
-                       help="the world states, one per tick: JSON lines {\"true_atoms\": "
-                            "[\"(atom ...)\", ...]}, the JSON that --json writes, or CSV "
-                            "with a column per atom")
-    group.add_argument("--action-ticks", type=positive(int), default=1, metavar="K",
-                       help="ticks each action runs: RUNNING K-1 times, then SUCCESS "
-                            "(default 1)")
+    common(parser)
+    parser.add_argument("states", type=Path, metavar="STATES",
+                        help="the world states, one per tick: JSON lines {\"true_atoms\": "
+                             "[\"(atom ...)\", ...]}, the JSON that --json writes, or CSV "
+                             "with a column per atom")
+    parser.add_argument("--action-ticks", type=positive(int), default=1, metavar="K",
+                        help="ticks each action runs: RUNNING K-1 times, then SUCCESS "
+                             "(default 1)")
 
 
 def simulate(args: argparse.Namespace) -> int:
@@ -29,8 +36,6 @@ def simulate(args: argparse.Namespace) -> int:
     from bt_runtime.timeline import timeline
     from bt_runtime.world import run, start
     tree = read_tree(args.tree, read_labels(args.labels))
-    if args.states is None:
-        raise BtsynthError("btsynth simulate --mock table needs --states FILE")
     mock = TableWorld(read_states(read_text(args.states), str(args.states)), args.action_ticks)
     engine = start(tree, mock, hz=args.hz, path=str(args.tree))
     unknown = mock.unknown(tree)

@@ -74,7 +74,7 @@ def test_simulate_prints_each_tick_and_writes_json(tmp_path: Path,
     tree = write(tmp_path, "t.xml", TREE)
     states = write(tmp_path, "s.csv", "(near child)\n1\n0\n1\n")
     out_json = tmp_path / "run.json"
-    assert cli.main(["simulate", tree, "--mock", "table", "--states", states, "--json",
+    assert cli.main(["simulate", "table", tree, states, "--json",
                      str(out_json), "--trace"]) == 0
     out = capsys.readouterr().out.splitlines()
     assert out[0].split() == ["tick", "time", "status", "actions"]
@@ -93,7 +93,7 @@ def test_simulate_prints_each_tick_and_writes_json(tmp_path: Path,
 def test_simulate_reads_files_with_a_byte_order_mark(encoding: str, tmp_path: Path,
                                                       capsys: pytest.CaptureFixture[str]) -> None:
     def run(tree: str, states: str) -> str:
-        assert cli.main(["simulate", tree, "--mock", "table", "--states", states]) == 0
+        assert cli.main(["simulate", "table", tree, states]) == 0
         return capsys.readouterr().out
 
     plain = run(write(tmp_path, "t.xml", TREE), write(tmp_path, "s.csv", "(near child)\n1\n0\n"))
@@ -110,7 +110,7 @@ def test_simulate_reads_files_with_a_byte_order_mark(encoding: str, tmp_path: Pa
 def test_long_actions_and_the_clock(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     tree = write(tmp_path, "t.xml", TREE)
     states = write(tmp_path, "s.csv", "(near child)\n1\n0\n0\n")
-    assert cli.main(["simulate", tree, "--mock", "table", "--states", states,
+    assert cli.main(["simulate", "table", tree, states,
                      "--action-ticks", "2", "--hz", "4"]) == 0
     rows = [line.split() for line in capsys.readouterr().out.splitlines()[1:4]]
     assert rows == [["0", "0.0", "s", "RUNNING", "(bubbles)"],
@@ -122,7 +122,7 @@ def test_a_misspelt_predicate_is_warned_about(tmp_path: Path,
                                              capsys: pytest.CaptureFixture[str]) -> None:
     tree = write(tmp_path, "t.xml", TREE)
     states = write(tmp_path, "s.jsonl", '{"true_atoms": ["(naer child)"]}\n')
-    assert cli.main(["simulate", tree, "--mock", "table", "--states", states]) == 0
+    assert cli.main(["simulate", "table", tree, states]) == 0
     assert "warning: no condition of the tree reads the predicate of (naer child)" in \
         capsys.readouterr().err
 
@@ -142,15 +142,17 @@ def test_simulate_errors_exit_1_with_a_location(tree_text: str, states_text: str
     monkeypatch.chdir(tmp_path)
     write(tmp_path, "t.xml", tree_text)
     write(tmp_path, "s.txt", states_text)
-    assert cli.main(["simulate", "t.xml", "--mock", "table", "--states", "s.txt"]) == 1
+    assert cli.main(["simulate", "table", "t.xml", "s.txt"]) == 1
     assert capsys.readouterr().err.startswith(message)
 
 
 def test_simulate_needs_states(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     tree = write(tmp_path, "t.xml", TREE)
-    assert cli.main(["simulate", tree, "--mock", "table"]) == 1
-    assert "needs --states FILE" in capsys.readouterr().err
-    assert cli.main(["simulate", tree, "--mock", "table", "--states",
+    with pytest.raises(SystemExit) as usage:
+        cli.main(["simulate", "table", tree])
+    assert usage.value.code == 2
+    assert "the following arguments are required: STATES" in capsys.readouterr().err
+    assert cli.main(["simulate", "table", tree,
                      str(tmp_path / "none.jsonl")]) == 1
     assert "cannot read" in capsys.readouterr().err
 
@@ -160,7 +162,7 @@ def test_bad_numbers_are_usage_errors(option: list[str], tmp_path: Path,
                                       capsys: pytest.CaptureFixture[str]) -> None:
     tree = write(tmp_path, "t.xml", TREE)
     with pytest.raises(SystemExit) as exit_:
-        cli.main(["simulate", tree, "--mock", "table", "--states", "s.csv", *option])
+        cli.main(["simulate", "table", tree, "s.csv", *option])
     assert exit_.value.code == 2
     assert f"argument {option[0]}:" in capsys.readouterr().err
 
@@ -172,7 +174,7 @@ def test_the_timeline_picture(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     states = write(tmp_path, "s.csv", "(near child)\n1\n0\n1\n")
     pictures = [tmp_path / "a.svg", tmp_path / "b.svg"]
     for picture in pictures:
-        assert cli.main(["simulate", tree, "--mock", "table", "--states", states,
+        assert cli.main(["simulate", "table", tree, states,
                          "--action-ticks", "2", "--svg", str(picture), "--title", "t"]) == 0
     assert pictures[0].read_bytes() == pictures[1].read_bytes()
     svg = ET.parse(pictures[0]).getroot()
@@ -183,6 +185,6 @@ def test_the_timeline_picture(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     assert tips[:2] == ["tick 0: (near child) true", "tick 2: (near child) true"]
     assert "tick 1: (bubbles), tree SUCCESS" in tips and "tick 2: (bubbles), tree RUNNING" in tips
     capsys.readouterr()
-    assert cli.main(["simulate", tree, "--mock", "table", "--states", states, "--svg",
+    assert cli.main(["simulate", "table", tree, states, "--svg",
                      str(tmp_path / "x.png")]) == 1
     assert "the timeline is an .svg file" in capsys.readouterr().err

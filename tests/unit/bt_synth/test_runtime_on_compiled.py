@@ -80,7 +80,7 @@ def test_simulate_replays_a_solve_json(tmp_path: Path, capsys: pytest.CaptureFix
     assert cli.main(["compile", domain, "-o", str(tree)]) == 0
     assert cli.main(["solve", domain, "--json", str(policy)]) == 0
     capsys.readouterr()
-    assert cli.main(["simulate", str(tree), "--mock", "table", "--states", str(policy),
+    assert cli.main(["simulate", "table", str(tree), str(policy),
                      "--json", str(run)]) == 0
     out = capsys.readouterr().out.splitlines()
     assert out[0].split() == ["tick", "time", "status", "actions"]
