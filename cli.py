@@ -33,9 +33,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argument_parser(argv)
     args, extra = parser.parse_known_args(argv)
     if extra:
-        if getattr(args, "world", None) and args.command == "simulate":
-            print(f"btsynth simulate {args.world}: error: {' '.join(extra)}: not an option of "
-                  f"this world (`btsynth simulate {args.world} --help` lists its options)",
+        named = getattr(args, "world_name", None)
+        if named and args.command == "simulate":
+            print(f"btsynth simulate {named}: error: {' '.join(extra)}: not an option of "
+                  f"this world (`btsynth simulate {named} --help` lists its options)",
                   file=sys.stderr)
             return 2
         parser.error(f"unrecognized arguments: {' '.join(extra)}")

@@ -24,6 +24,10 @@ neither knows is an error naming it and its line, as BT.CPP refuses an unregiste
 never silently an action).  `simulate(tree, world)` binds and ticks until the world is over,
 one `Step` per tick.  This module knows no world: `bt_runtime.mocks` holds the bundled ones.
 All randomness of a world comes from the one `numpy.random.Generator` it was given.
+
+A world of one's own needs nothing else of btsynth: this module exports the statuses an
+action returns (`SUCCESS`, `FAILURE`, `RUNNING`), `Leaf` (what a callable is given), and
+`Parameters` (what its constructor is given); docs/examples/turn_taking is one, whole.
 """
 
 from __future__ import annotations
@@ -39,17 +43,19 @@ import numpy as np
 from bt_runtime.engine import (
     BUILTINS,
     IDLE,
-    RUNNING,
     Action,
     Engine,
     LoadError,
     Registry,
     StatefulAction,
-    Status,
     TickRecord,
 )
+from bt_runtime.engine import FAILURE as FAILURE
+from bt_runtime.engine import RUNNING as RUNNING
+from bt_runtime.engine import SUCCESS as SUCCESS
 from bt_runtime.engine import Leaf as Leaf
-from bt_runtime.parameters import Parameters
+from bt_runtime.engine import Status as Status
+from bt_runtime.parameters import Parameters as Parameters
 from bt_runtime.spec import Node, Tree, model_id
 
 Check = Callable[[Leaf], bool]

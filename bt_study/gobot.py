@@ -1,55 +1,49 @@
 """The GoBot study, simulated: the paper's within-subjects data collection (GoBot §4-§5).
 
-Design (§4, §4.2): each simulated child meets the paper's three phases — *control* (GoBot
-present, inactive), *M-BT* (the manually designed tree), *S-BT* (the synthesized tree) —
-for five minutes each, back to back in one session, in an order from a balanced Latin
-square (`bt_study.design`: the six orders of three conditions, each at least once among
-11 children).  Extra conditions — the LIDAR-policy robot the paper suggests (§6.2) and any
-other tree — come *after* the three, in the order given, for every child: the paper's part
-of each session is then exactly what it would be without them, and so are the children.
-"Back to back" is taken literally: each phase starts where the previous one left the robot
-(pose) and the child (position, habituation to each cue); the session's first phase starts
-from the world's `[robot] start` and a free spot for the child.
+An instance of the one study runner (`bt_study.within`).  Design (§4, §4.2): each simulated
+child meets the paper's three phases — *control* (GoBot present, inactive), *M-BT* (the
+manually designed tree), *S-BT* (the synthesized tree) — for five minutes each, back to
+back in one session.  The LIDAR-policy robot the paper suggests (§6.2) and any other tree
+are phases of the same session, and *every* condition is counterbalanced: the orders come
+from a Williams design over all of them (DESIGN.md §10: an added baseline is never always
+last, where its order and the child's habituation would be confounded).  "Back to back" is
+taken literally: each phase starts where the previous one left the robot (pose) and the
+child (position, habituation to each cue); the first phase starts from the world's `[robot]
+start` and a free spot for the child.
 
 Measures per phase (`bt_study.gobot_measures`, §4.4): mean child-robot distance and
 ambulatory movement from the overhead tracker's centroids, exactly as the paper computes
 them; the child's steps, in place of the ActiGraph's ankle movements (no inertial signal
 is simulated); the time at social-interaction distance or closer, in place of the parents'
-engagement rating (no parent is simulated).
+engagement rating (no parent is simulated).  Steps and time near are functions of the same
+tracker positions as the other two: the study has two independent measures, not four.
 
 Analysis (§4.4, §5): a one-way RM-ANOVA per measure over the three paper conditions, F(2,
 2(n-1)), p, η², partial η², Mauchly and Greenhouse-Geisser reported, Tukey on paired
-differences; the paper's counts ("k of n closer than control").  Extra conditions are
-described and compared with control beside the ANOVA (counts, Wilcoxon signed-rank), never
-inside it.
+differences; the paper's counts ("k of n closer than control").  The other conditions are
+described and compared with control beside the ANOVA (counts, Wilcoxon signed-rank).
 
-Randomness: one `numpy.random.Generator(seed)`; the plan (orders, children) from its first
-spawned stream (`plan_study`), the phases from its second: each participant has a stream of
-its own, and each phase of its session one spawned from that (one Generator per run), so
-adding a condition or a participant changes no child and no phase already there.
+Randomness: `bt_study.within` (one Generator; a stream per participant, one per phase).
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-from bt_runtime.mocks.gobot import Carry, GobotWorld
+from bt_runtime.mocks.gobot import Carry, GobotRun, GobotWorld
 from bt_runtime.mocks.gobot_config import World
 from bt_runtime.mocks.gobot_population import Child, sample_child
-from bt_runtime.spec import Tree
 from bt_runtime.world import start
-from bt_study.design import Progress, StudyPlan, no_progress, plan_study
+from bt_study.design import Progress, no_progress
 from bt_study.errors import StudyError
-from bt_study.gobot_measures import PhaseMeasures, run_phase
-from bt_study.stats import Analysis, Relation, analyse, count_paired, describe, signed_rank
+from bt_study.gobot_measures import run_phase
+from bt_study.stats import Relation
+from bt_study.within import Condition, Design, Measure, Orders, WithinResult, run_within
 from btsynth.precision import json_text
-
-if TYPE_CHECKING:
-    from ppddl.ast import Domain, Problem
 
 CONTROL, MANUAL, SYNTHESIZED, LIDAR = "control", "M-BT", "S-BT", "LIDAR"
 PAPER_CONDITIONS = (CONTROL, MANUAL, SYNTHESIZED)
@@ -81,190 +75,80 @@ PAPER_RESULTS: dict[str, dict[str, Any]] = {
 }
 
 
-@dataclass(frozen=True, slots=True)
-class Condition:
-    """One condition of the study: its name, its tree (None: the robot inactive; its leaves
-    named through any label map already), and where the tree came from."""
-
-    name: str
-    tree: Tree | None
-    source: str = ""
-    nodes: int | None = None
+MEASURE_LIST = tuple(Measure(m, TITLES[m][0], UNITS[m], COUNTS[m][0], COUNTS[m][1])
+                     for m in MEASURES)
 
 
-@dataclass(frozen=True, slots=True)
-class Session:
-    """One child's session: who, in which order, and each phase's measures."""
+@dataclass
+class GobotPhases:
+    """The GoBot world as a study's phases (`bt_study.within.Phases`); `keep` sees every
+    run (the GoBot loop records its decisions)."""
 
-    id: str
-    child: Child
-    order: tuple[str, ...]
-    phases: Mapping[str, PhaseMeasures]
+    world: World
+    keep: Callable[[Condition, GobotRun], None] | None = None
 
-    def as_json(self) -> dict[str, Any]:
-        return {"id": self.id, "age": round(self.child.age, 3), "child": self.child.as_json(),
-                "order": list(self.order),
-                "phases": {c: self.phases[c].as_json() for c in self.order}}
+    def person(self, rng: np.random.Generator) -> Child:
+        return sample_child(self.world, rng)
 
+    def describe(self, person: Child) -> dict[str, Any]:
+        return {"age": round(person.age, 3), "child": person.as_json()}
 
-@dataclass(frozen=True, slots=True)
-class StudyRun:
-    """A finished study: results.json's data, and the analyses behind its tests (one per
-    measure; none with fewer than 3 participants) for the figure and the report."""
+    def check(self, condition: Condition) -> None:
+        """Bind the tree now, so that a bad leaf fails before minutes of work."""
+        if condition.tree is not None:
+            probe = GobotWorld(self.world, sample_child(self.world, np.random.default_rng(0)),
+                               np.random.default_rng(0), seconds=0.1, path=condition.source)
+            start(condition.tree, probe, path=condition.source)
 
-    results: dict[str, Any]
-    analyses: dict[str, Analysis]
-
-
-# ---------------------------------------------------------------- the trees
-
-
-def synthesized_tree(domain: Domain, problem: Problem | None) -> Tree:
-    """The S-BT: the tree `bt_synth.pipeline` compiles from the GoBot model, with the
-    default options (as `btsynth compile domains/gobot.ppddl` writes docs/gobot.xml)."""
-    from bt_synth import pipeline
-    from bt_synth.options import Options
-
-    synthesis = pipeline.run(domain, problem, Options()).synthesis
-    if synthesis is None:
-        raise StudyError(f"{domain.name}: the pipeline built no tree")
-    return synthesis.tree
+    def phase(self, condition: Condition, person: Child, rng: np.random.Generator,
+              previous: Carry | None, design: Design) -> tuple[dict[str, float], Carry | None]:
+        phase = run_phase(condition.tree, self.world, person, rng, design.phase_seconds,
+                          design.hz, path=condition.source, carry=previous)
+        if self.keep is not None:
+            self.keep(condition, phase.run)
+        return phase.measures.as_json(), phase.run.end
 
 
-def check_conditions(conditions: Sequence[Condition], world: World) -> None:
-    """The paper's three first, names distinct, every tree's leaves bound in the world."""
+def check_conditions(conditions: Sequence[Condition]) -> None:
+    """The paper's three first, control without a tree and every other with one."""
     names = [c.name for c in conditions]
     if tuple(names[:3]) != PAPER_CONDITIONS:
         raise StudyError(f"the study's first conditions are {', '.join(PAPER_CONDITIONS)}, "
                          f"not {', '.join(names[:3]) or 'none'}")
-    if len(set(names)) != len(names):
-        raise StudyError(f"conditions must be distinct: {', '.join(names)}")
     for c in conditions:
         if c.name == CONTROL and c.tree is not None:
             raise StudyError("control is the inactive robot: it has no tree")
         if c.name != CONTROL and c.tree is None:
             raise StudyError(f"condition {c.name} has no tree")
-        if c.tree is not None:  # bind now, so that a bad leaf fails before minutes of work
-            probe = GobotWorld(world, sample_child(world, np.random.default_rng(0)),
-                               np.random.default_rng(0), seconds=0.1, path=c.source)
-            start(c.tree, probe, path=c.source)
 
 
-# ---------------------------------------------------------------- the study
-
-
-def plan(world: World, participants: int, seed: int) -> tuple[StudyPlan[Child],
-                                                                np.random.Generator]:
-    """The orders and children of a study with this seed, and the stream of its phases."""
-    if participants < 1:
-        raise StudyError(f"a study needs at least one participant, not {participants}")
-    plan_rng, phase_rng = np.random.default_rng(seed).spawn(2)
-    return (plan_study(PAPER_CONDITIONS, participants, plan_rng,
-                       lambda g: sample_child(world, g)), phase_rng)
-
-
-def run_sessions(conditions: Sequence[Condition], world: World, *, participants: int,
-                 seconds: float, hz: float, seed: int, fresh: bool = False,
-                 progress: Progress = no_progress) -> tuple[Session, ...]:
-    """Run every child's session (see the module docstring) and measure each phase;
-    `fresh` starts every phase as the first (robot at `[robot] start`, child anywhere)."""
-    check_conditions(conditions, world)
-    if not seconds > 0 or not hz > 0:
-        raise StudyError(f"phases need a positive length and rate, not {seconds} s at {hz} Hz")
-    by_name = {c.name: c for c in conditions}
-    extra = tuple(c.name for c in conditions[3:])
-    design, phase_rng = plan(world, participants, seed)
-    total = participants * len(conditions)
-    progress(0, total, f"{design.assignments[0].id} {design.assignments[0].order[0]}")
-    done = 0
-    sessions = []
-    for assignment, stream in zip(design.assignments, phase_rng.spawn(participants)):
-        order = assignment.order + extra
-        phases: dict[str, PhaseMeasures] = {}
-        carry: Carry | None = None
-        for name, rng in zip(order, stream.spawn(len(order))):
-            c = by_name[name]
-            phase = run_phase(c.tree, world, assignment.participant, rng, seconds, hz,
-                              path=c.source, carry=carry)
-            phases[name] = phase.measures
-            carry = None if fresh else phase.run.end
-            done += 1
-            progress(done, total, f"{assignment.id} {name}")
-        sessions.append(Session(assignment.id, assignment.participant, order, phases))
-    return tuple(sessions)
-
-
-def table(sessions: Sequence[Session], measure: str,
-          conditions: Sequence[str]) -> dict[str, list[float]]:
-    """condition → one value of `measure` per participant, in participant order, as
-    results.json stores it (so that its tests can be recomputed from its numbers)."""
-    return {c: [float(s.phases[c].as_json()[measure]) for s in sessions] for c in conditions}
-
-
-def test_of(data: Mapping[str, Sequence[float]]) -> tuple[Analysis | None, dict[str, Any]]:
-    """The RM-ANOVA and Tukey of one measure over the paper's conditions, as results.json
-    stores them; with fewer than 3 participants the numbers are null and a note says why."""
-    n = len(data[CONTROL])
-    if n >= 3:
-        analysis = analyse(data, PAPER_CONDITIONS)
-        return analysis, analysis.as_json()
-    k = len(PAPER_CONDITIONS)
-    return None, {"conditions": list(PAPER_CONDITIONS), "n": n, "F": None,
-                  "df": [k - 1, (k - 1) * (n - 1)], "p": None, "eta2": None,
-                  "partial_eta2": None, "tukey": [],
-                  "note": f"a repeated-measures test needs at least 3 participants, got {n}"}
-
-
-def analyse_sessions(sessions: Sequence[Session], conditions: Sequence[Condition],
-                     meta: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Analysis]]:
-    """results.json's data, and the analyses (None-free) for the figure and the report."""
-    names = [c.name for c in conditions]
-    extra = names[3:]
-    tests: dict[str, Any] = {}
-    counts: dict[str, Any] = {}
-    beside: dict[str, Any] = {name: {} for name in extra}
-    analyses: dict[str, Analysis] = {}
-    for measure in MEASURES:
-        data = table(sessions, measure, names)
-        analysis, tests[measure] = test_of(data)
-        if analysis is not None:
-            analyses[measure] = analysis
-        relation = COUNTS[measure][0]
-        counts[measure] = {c: count_paired(data, c, CONTROL, relation).as_json()
-                           for c in names[1:]}
-        for name in extra:
-            beside[name][measure] = {
-                "descriptives": describe(name, data[name]).as_json(),
-                "vs_control": {"count": counts[measure][name],
-                               "signed_rank": signed_rank(data[name],
-                                                          data[CONTROL]).as_json()}}
-    results = {"study": dict(meta), "participants": [s.as_json() for s in sessions],
-               "tests": tests, "counts": counts, "extra": beside}
-    return results, analyses
+def design_of(conditions: Sequence[Condition], *, participants: int, seconds: float,
+              hz: float, fresh: bool = False) -> Design:
+    """The study's design: every condition counterbalanced, the paper's three analysed."""
+    check_conditions(conditions)
+    return Design(tuple(conditions), participants, seconds, hz, Orders.WILLIAMS,
+                  back_to_back=not fresh, control=CONTROL, analysed=PAPER_CONDITIONS)
 
 
 def run_study(conditions: Sequence[Condition], world: World, *, participants: int = 11,
               seconds: float = 300.0, hz: float = 10.0, seed: int = 0, fresh: bool = False,
-              progress: Progress = no_progress) -> StudyRun:
+              progress: Progress = no_progress,
+              keep: Callable[[Condition, GobotRun], None] | None = None,
+              rng: np.random.Generator | None = None, prefix: str = "P"
+              ) -> WithinResult[Child]:
     """Run and analyse the study (`bt_study.gobot_report` draws and reports it)."""
-    sessions = run_sessions(conditions, world, participants=participants, seconds=seconds,
-                            hz=hz, seed=seed, fresh=fresh, progress=progress)
-    meta = {
-        "name": "gobot", "seed": seed, "participants": participants,
-        "phase_seconds": seconds, "hz": hz,
-        "conditions": [c.name for c in conditions],
-        "anova_conditions": list(PAPER_CONDITIONS),
-        "extra_conditions": [c.name for c in conditions[3:]],
-        "orders": "balanced Latin square (Williams design) over control, M-BT, S-BT; extra "
-                  "conditions after them, in the order given",
-        "session": ("fresh: every phase starts with the robot at [robot] start and the child "
-                    "at a free spot" if fresh else
-                    "back to back: each phase starts where the previous one left the robot "
-                    "and the child"),
-        "trees": {c.name: {"source": c.source, "nodes": c.nodes} for c in conditions},
-        "world": world.as_json(),
-    }
-    return StudyRun(*analyse_sessions(sessions, conditions, meta))
+    design = design_of(conditions, participants=participants, seconds=seconds, hz=hz,
+                       fresh=fresh)
+    meta = {"name": "gobot",
+            "orders_note": "a Williams design (balanced Latin square) over every condition",
+            "session": ("fresh: every phase starts with the robot at [robot] start and the "
+                        "child at a free spot" if fresh else
+                        "back to back: each phase starts where the previous one left the "
+                        "robot and the child"),
+            "world": world.as_json()}
+    return run_within(design, GobotPhases(world, keep), MEASURE_LIST,
+                      seed=seed if rng is None else rng, progress=progress, meta=meta,
+                      prefix=prefix)
 
 
 def results_json(results: Mapping[str, Any]) -> str:

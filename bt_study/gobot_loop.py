@@ -56,11 +56,12 @@ from bt_runtime.mocks.gobot_config import World
 from bt_runtime.mocks.gobot_population import Child, sample_child
 from bt_runtime.spec import Node, Tree, control, leaf, model_id, to_xml
 from bt_runtime.world import simulate
-from bt_study.design import Progress, StudyPlan, no_progress, plan_study, sample_participants
+from bt_study.design import Progress, no_progress, sample_participants
 from bt_study.errors import StudyError
-from bt_study.gobot import CONTROL, COUNTS, MANUAL, MEASURES, PAPER_CONDITIONS, SYNTHESIZED, plan
+from bt_study.gobot import CONTROL, COUNTS, MANUAL, MEASURES, SYNTHESIZED, run_study
 from bt_study.gobot_measures import PhaseMeasures, run_phase
 from bt_study.stats import count_paired, describe, signed_rank, tukey_paired
+from bt_study.within import Condition
 from bt_synth import diff, pipeline
 from bt_synth import fit as fitting
 from bt_synth.fit import Fit, Transition
@@ -198,27 +199,41 @@ Tick = Callable[[str], None]
 """One unit of work done, with its label (the study's progress)."""
 
 
-def record_sessions(trees: Mapping[str, Tree | None], world: World, design: StudyPlan[Child],
-                    phase_rng: np.random.Generator, seconds: float, hz: float,
-                    tick: Tick) -> tuple[Recorded, ...]:
-    """Run every session of `design` as `bt_study.gobot.run_sessions` does (the same
+def record_sessions(trees: Mapping[str, Tree | None], world: World, sessions: int,
+                    rng: np.random.Generator, seconds: float, hz: float, tick: Tick,
+                    prefix: str = "P") -> tuple[Recorded, ...]:
+    """Run the sessions of `btsynth study gobot --no-lidar` (the same runner, the same
     streams, phase for phase) and keep each phase's decisions."""
-    sessions = []
-    for assignment, stream in zip(design.assignments,
-                                  phase_rng.spawn(len(design.assignments))):
-        measures: dict[str, PhaseMeasures] = {}
-        phases: dict[str, Decisions] = {}
-        carry = None
-        for name, rng in zip(assignment.order, stream.spawn(len(assignment.order))):
-            phase = run_phase(trees[name], world, assignment.participant, rng, seconds, hz,
-                              carry=carry)
-            carry = phase.run.end
-            measures[name] = phase.measures
-            phases[name] = decisions(phase.run, f"{assignment.id} {name}")
-            tick(f"{assignment.id} {name}")
-        sessions.append(Recorded(assignment.id, assignment.participant, assignment.order,
-                                 measures, phases))
-    return tuple(sessions)
+    kept: list[tuple[str, Decisions]] = []
+    digits = max(2, len(str(sessions)))
+
+    def keep(condition: Condition, run: GobotRun) -> None:  # phases run participant by one
+        ident = f"{prefix}{len(kept) // len(trees) + 1:0{digits}d}"
+        kept.append((condition.name, decisions(run, f"{ident} {condition.name}")))
+
+    def progress(done: int, total: int, label: str) -> None:
+        if done:
+            tick(label)
+
+    conditions = [Condition(name, tree) for name, tree in trees.items()]
+    result = run_study(conditions, world, participants=sessions, seconds=seconds, hz=hz,
+                       progress=progress, keep=keep, rng=rng, prefix=prefix)
+    out = []
+    runs = iter(kept)
+    for p in result.participants:
+        phases = {}
+        for name in p.order:
+            ran, found = next(runs)
+            assert ran == name
+            phases[name] = found
+        out.append(Recorded(p.id, p.person, p.order,
+                            {c: _measures(p.phases[c]) for c in p.order}, phases))
+    return tuple(out)
+
+
+def _measures(values: Mapping[str, float]) -> PhaseMeasures:
+    return PhaseMeasures(float(values["mean_distance"]), float(values["ambulatory"]),
+                         int(values["steps"]), float(values["time_near"]))
 
 
 # ---------------------------------------------------------------- the random robot
@@ -666,9 +681,9 @@ def run_loop(written: Model, manual: Tree, world: World, settings: Settings, pat
 
     progress(0, total, "sessions")
     # 1. the sessions, as `btsynth study gobot --no-lidar` runs them
-    design, phase_rng = plan(world, settings.sessions[-1], settings.seed)
-    sessions = record_sessions(trees, world, design, phase_rng, settings.seconds, settings.hz,
-                               tick)
+    sessions = record_sessions(trees, world, settings.sessions[-1],
+                               np.random.default_rng(settings.seed), settings.seconds,
+                               settings.hz, tick)
     # the world's numbers (sampled before the fits: nothing after them draws again)
     samples = world_samples(written, trees, world, settings, tick)
     # 2. the refits, and the trees of the world's numbers
@@ -729,11 +744,9 @@ def world_samples(written: Model, trees: Mapping[str, Tree | None], world: World
     grounding = written.run.grounding
     assert grounding is not None
     seconds, hz = settings.seconds, settings.hz
-    plan_rng, phase_rng = _stream(settings.seed, WORLD).spawn(2)
-    design = plan_study(PAPER_CONDITIONS, settings.world_sessions, plan_rng,
-                        lambda g: sample_child(world, g), prefix="W")
-    study = tuple(t for s in record_sessions(trees, world, design, phase_rng, seconds, hz,
-                                             tick) for t in s.transitions)
+    study = tuple(t for s in record_sessions(trees, world, settings.world_sessions,
+                                             _stream(settings.seed, WORLD), seconds, hz,
+                                             tick, prefix="W") for t in s.transitions)
     people_rng, explore_rng = _stream(settings.seed, EXPLORE).spawn(2)
     people = sample_participants(lambda g: sample_child(world, g), settings.explore_phases,
                                  people_rng)

@@ -483,3 +483,85 @@ def signed_rank(a: Sequence[float], b: Sequence[float]) -> TwoSampleTest:
     result = stats.wilcoxon(x, y, zero_method="wilcox", alternative="two-sided")
     return TwoSampleTest("Wilcoxon signed-rank", float(result.statistic), float(result.pvalue),
                          int(x.size), int(y.size))
+
+
+# ---------------------------------------------------------------- non-parametric, on request
+
+
+@dataclass(frozen=True, slots=True)
+class WilcoxonPair:
+    """One pairwise post hoc of a Friedman test: Wilcoxon signed-rank, Holm-adjusted p."""
+
+    a: str
+    b: str
+    test: TwoSampleTest
+    p_holm: float
+
+    def as_json(self) -> dict[str, Any]:
+        return {"a": self.a, "b": self.b, "statistic": _num(self.test.statistic),
+                "p": _num(self.test.p), "p_holm": _num(self.p_holm)}
+
+
+@dataclass(frozen=True, slots=True)
+class Friedman:
+    """Friedman's rank test of k related samples, Kendall's W, and the Wilcoxon post hocs.
+
+    Q = 12 / (n k (k+1)) Σ R_j² − 3 n (k+1), corrected for ties, χ² with k−1 df (Friedman
+    1937; as scipy's `friedmanchisquare` and jamovi's "Friedman" report it); W = Q / (n (k−1))
+    (Kendall & Babington Smith 1939).  The pairs are two-sided Wilcoxon signed-rank tests with
+    Holm's step-down adjustment over all k(k−1)/2 pairs (Holm 1979).
+    """
+
+    descriptives: tuple[Descriptives, ...]
+    statistic: float
+    df: int
+    p: float
+    kendall_w: float
+    pairs: tuple[WilcoxonPair, ...]
+
+    def significant(self, alpha: float = 0.05) -> bool:
+        return self.p < alpha
+
+    def significant_pairs(self, alpha: float = 0.05) -> tuple[WilcoxonPair, ...]:
+        """The post hoc pairs below α (Holm-adjusted), only after a significant test."""
+        if not self.significant(alpha):
+            return ()
+        return tuple(pair for pair in self.pairs if pair.p_holm < alpha)
+
+    def as_json(self) -> dict[str, Any]:
+        return {"test": "Friedman", "chi2": _num(self.statistic), "df": self.df,
+                "p": _num(self.p), "kendall_w": _num(self.kendall_w),
+                "pairs": [pair.as_json() for pair in self.pairs],
+                "descriptives": {d.condition: d.as_json() for d in self.descriptives}}
+
+
+def holm(p: Sequence[float]) -> tuple[float, ...]:
+    """Holm's step-down adjusted p-values, in the order given."""
+    order = sorted(range(len(p)), key=lambda i: p[i])
+    adjusted = [0.0] * len(p)
+    running = 0.0
+    for rank, i in enumerate(order):
+        running = max(running, min(1.0, (len(p) - rank) * p[i]))
+        adjusted[i] = running
+    return tuple(adjusted)
+
+
+def friedman(data: Mapping[str, Sequence[float]],
+             conditions: Sequence[str] | None = None) -> Friedman:
+    """Friedman's test of one measure over `conditions`, with Wilcoxon post hocs."""
+    from scipy import stats
+
+    names, y = _table(data, conditions)
+    n, k = y.shape
+    if k < 3:
+        raise StudyError(f"a Friedman test compares at least 3 conditions, got {k}")
+    if np.all(y == y[:, :1]):
+        q, p = 0.0, 1.0
+    else:
+        result = stats.friedmanchisquare(*(y[:, j] for j in range(k)))
+        q, p = float(result.statistic), float(result.pvalue)
+    tests = [(names[i], names[j], signed_rank(y[:, i].tolist(), y[:, j].tolist()))
+             for i, j in combinations(range(k), 2)]
+    adjusted = holm([t.p for _, _, t in tests])
+    pairs = tuple(WilcoxonPair(a, b, t, h) for (a, b, t), h in zip(tests, adjusted))
+    return Friedman(describe_all(data, names), q, k - 1, p, q / (n * (k - 1)), pairs)

@@ -9,8 +9,9 @@ a chance that depends on how explicit the press is relative to its true level, l
 after a response latency.  Between presses its gaze wanders.  The Wizard watches the gaze
 and clicks "hit" after a recognition latency when it lands on the running task's target.
 
-All parameters come from `nao_prompting_world.toml` beside this module (`load_world` merges a
-user's file over it), with their sources there; all randomness from the one generator the mock passes in.
+All parameters come from `nao_prompting_world.toml` beside this module (`load_world` merges
+a user's file over it), with their sources there; all randomness from the one generator the
+mock passes in.
 """
 
 from __future__ import annotations

@@ -69,18 +69,20 @@ def dialect_of(args: argparse.Namespace) -> Dialect:
 
 
 def model_arguments(parser: argparse.ArgumentParser, positional: bool,
-                    states_flag: str = "--states", domain_help: str = "the model") -> None:
-    """The model and the options every command that reads a model takes.  (`simulate`,
-    whose table world reads `--states FILE`, names the state space `--state-space`.)"""
+                    domain_help: str = "the model", domain: Path | None = None) -> None:
+    """The model and the options every command that reads a model takes (`--domain`
+    defaults to `domain` where the command has a bundled model)."""
     if positional:
         parser.add_argument("domain", type=Path, metavar="DOMAIN")
         parser.add_argument("problem", type=Path, nargs="?", metavar="PROBLEM")
     else:
-        parser.add_argument("--domain", type=Path, metavar="DOMAIN", help=domain_help)
-        parser.add_argument("--problem", type=Path, metavar="PROBLEM")
+        parser.add_argument("--domain", type=Path, metavar="DOMAIN", default=domain,
+                            help=domain_help)
+        parser.add_argument("--problem", type=Path, metavar="PROBLEM",
+                            help="its problem, when it is in a file of its own")
     dialect_arguments(parser)
     model = parser.add_argument_group("model options")
-    model.add_argument(states_flag, dest="state_space", choices=[s.value for s in StateSpace],
+    model.add_argument("--states", dest="state_space", choices=[s.value for s in StateSpace],
                        default="valid",
                        help="every assignment that respects the functional groups "
                             "(default), or only what :init reaches")
@@ -98,6 +100,33 @@ def model_arguments(parser: argparse.ArgumentParser, positional: bool,
                             "iteration, or pymdptoolbox")
     model.add_argument("--epsilon", type=positive(float), default=EPSILON,
                        help="sup-norm loss bound of the policy before the exact polish")
+
+
+def tree_arguments(parser: argparse.ArgumentParser) -> None:
+    """How the tree is built, for every command that compiles one."""
+    group = parser.add_argument_group("tree options")
+    group.add_argument("--no-ties", action="store_true",
+                       help="keep the solver's action in every state (no tie freedom)")
+    group.add_argument("--no-reorder", action="store_true",
+                       help="keep the root's children in action order")
+    group.add_argument("--orders", type=positive(int), default=MAX_ORDERS, metavar="N",
+                       help="orders of the root's children to try when there are too many "
+                            f"to try all (default {MAX_ORDERS}; more may find a smaller "
+                            "tree, slower)")
+    group.add_argument("--terminal", choices=[t.value for t in Terminal],
+                       default=Terminal.NO_ACTION.value,
+                       help="where the task is over (terminal goal states, dead ends): the "
+                            "tree ticks no action (no-action, the default), or those states "
+                            "are don't-cares (dont-care: a smaller tree that may act there)")
+    group.add_argument("--reactive", action="store_true",
+                       help="build of ReactiveFallback / ReactiveSequence: conditions "
+                            "re-checked every tick, a RUNNING action that no longer applies "
+                            "halted")
+    group.add_argument("--groups", action="store_true",
+                       help="where exactly one of several atoms holds, write 'any of these "
+                            "values' as NOT the others when shorter (an Inverter over a "
+                            "Fallback of conditions: beyond the paper's shape, verified the "
+                            "same)")
 
 
 def options_of(args: argparse.Namespace) -> Options:

@@ -141,8 +141,8 @@ def study_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_study_writes_results_figures_and_report(study_dir: Path) -> None:
     out = study_dir
-    assert sorted(p.name for p in out.iterdir()) == ["fig9.png", "fig9.svg", "report.md",
-                                                     "results.json"]
+    assert sorted(p.name for p in out.iterdir()) == [".btsynth-study", "fig9.png", "fig9.svg",
+                                                     "report.md", "results.json"]
     results = json.loads((out / "results.json").read_text())
     assert results["study"]["conditions"] == ["control", "M-BT", "S-BT", "LIDAR", "again"]
     assert results["study"]["trees"]["S-BT"]["source"].startswith("compiled from ")
@@ -153,8 +153,10 @@ def test_study_writes_results_figures_and_report(study_dir: Path) -> None:
     assert report.startswith("# GoBot study, simulated: 3 children, seed 6")
     assert "F(2, 4)" in report and "of 3 children were closer to the robot" in report
     assert "**again.**" in report and "**LIDAR.**" in report
-    for p in results["participants"]:
-        assert p["order"][3:] == ["LIDAR", "again"] and set(p["phases"]) == set(p["order"])
+    assert results["study"]["beside"] == ["LIDAR", "again"]
+    for p in results["participants"]:  # every condition counterbalanced
+        assert set(p["phases"]) == set(p["order"]) == set(results["study"]["conditions"])
+    assert {p["order"][-1] for p in results["participants"]} != {"again"}
 
 
 def test_study_prints_the_tests(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -12,7 +12,7 @@ import pytest
 import cli
 
 ROOT = Path(__file__).resolve().parents[2]
-TINY = ["--sessions", "2,1", "--phase-minutes", "0.3", "--children", "3",
+TINY = ["--sessions", "2,1", "--phase-minutes", "0.3", "--held-out", "3",
         "--world-sessions", "1", "--explore-phases", "2"]
 DOCS = ROOT / "docs" / "gobot_loop"
 COMMITTED = (ROOT / "bench" / "RESULTS.md")
@@ -36,8 +36,9 @@ def loop_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_the_loop_writes_its_files(loop_dir: Path) -> None:
     names = sorted(p.name for p in loop_dir.iterdir())
-    assert names == ["gobot_fitted_1.ppddl", "gobot_fitted_2.ppddl", "gobot_fitted_limit.ppddl",
-                     "gobot_fitted_random.ppddl", "gobot_loop.png", "gobot_loop.svg",
+    assert names == [".btsynth-study", "gobot_fitted_1.ppddl", "gobot_fitted_2.ppddl",
+                     "gobot_fitted_limit.ppddl", "gobot_fitted_random.ppddl", "gobot_loop.png",
+                     "gobot_loop.svg",
                      "gobot_refit_1.xml", "gobot_refit_2.xml", "gobot_refit_limit.xml",
                      "gobot_refit_random.xml", "report.md", "results.json"]
     results = json.loads((loop_dir / "results.json").read_text())
@@ -64,13 +65,13 @@ def test_the_loop_prints_one_line_per_count(tmp_path: Path,
     (["--sessions", "0,3"], "a fit needs at least one session"),
     (["--sessions", "3,3"], "3 is given twice"),
     (["--sessions", ","], "give at least one session count"),
-    (["--children", "2"], "at least 3 held-out children"),
-    (["--children", "0"], "must be positive"),
+    (["--held-out", "2"], "at least 3 held-out children"),
+    (["--held-out", "0"], "must be positive"),
     (["--world", "WORLD"], "w.toml:2: error: 'robot.keep_away_range' must be a number"),
     (["--domain", "missing.ppddl"], "missing.ppddl: cannot read"),
     (["--domain", "BROKEN"], "broken.ppddl:1:"),
     (["--manual", "TXT"], "read trees from .xml (BT.CPP) or .tree"),
-    (["--manual", "DANCE"], "means nothing in the GoBot world"),
+    (["--manual", "DANCE"], "is not registered by this world"),
 ])
 def test_errors_are_one_clear_line(extra: list[str], message: str, tmp_path: Path,
                                    capsys: pytest.CaptureFixture[str]) -> None:

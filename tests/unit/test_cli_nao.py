@@ -166,11 +166,12 @@ def test_study_prompting_is_byte_identical_for_a_seed(tmp_path: Path,
                                                       ) -> None:
     made = []
     for name, seed in (("a", 3), ("b", 3)):
-        status, out, err = run(["study", "nao-prompting", "--children", "2", "--seed",
+        status, out, err = run(["study", "nao-prompting", "--participants", "2", "--seed",
                                 str(seed), "--out", str(tmp_path / name)], capsys)
         assert status == 0, err
         made.append(study_files(tmp_path / name))
-    assert set(made[0]) == {"results.json", "figure.svg", "figure.png", "report.md"}
+    assert set(made[0]) == {"results.json", "figure.svg", "figure.png", "report.md",
+                            ".btsynth-study"}
     assert made[0] == made[1]
     assert made[0]["figure.png"].startswith(b"\x89PNG")
     results = json.loads(made[0]["results.json"])
@@ -183,7 +184,7 @@ def test_study_prompting_is_byte_identical_for_a_seed(tmp_path: Path,
     assert "profile JATT: eq. (1) exact for" in out and "wrote " in out
     assert "](figure.svg)" in made[0]["report.md"].decode()
     # the committed tree is the compiled one: the same study, but for where it came from
-    status, _, _ = run(["study", "nao-prompting", "--children", "2", "--seed", "3", "--out",
+    status, _, _ = run(["study", "nao-prompting", "--participants", "2", "--seed", "3", "--out",
                         str(tmp_path / "d"), "--tree", PROMPTING], capsys)
     given = json.loads((tmp_path / "d" / "results.json").read_text())
     assert given["study"]["sources"]["prompting"] == "docs/nao_prompting.xml"
@@ -212,7 +213,8 @@ def test_study_imitation_is_byte_identical_for_a_seed(tmp_path: Path,
                                 str(tmp_path / name)], capsys)
         assert status == 0, err
         made.append(study_files(tmp_path / name))
-    assert set(made[0]) == {"results.json", "figure.svg", "figure.png", "report.md"}
+    assert set(made[0]) == {"results.json", "figure.svg", "figure.png", "report.md",
+                            ".btsynth-study"}
     assert made[0] == made[1]
     results = json.loads(made[0]["results.json"])
     assert results["sources"]["tree"] == "compiled from domains/nao_imitation.ppddl"
@@ -250,7 +252,7 @@ def test_study_errors(args: list[str], message: str, tmp_path: Path,
 
 
 def test_study_usage_errors(capsys: pytest.CaptureFixture[str]) -> None:
-    for args in (["nao-prompting", "--children", "0", "--out", "x"],
+    for args in (["nao-prompting", "--participants", "0", "--out", "x"],
                  ["nao-imitation", "--asd", "-1", "--out", "x"], ["nao-imitation"]):
         with pytest.raises(SystemExit) as exit_:
             cli.main(["study", *args])
@@ -343,7 +345,7 @@ def test_the_prompting_tree_picture_is_up_to_date(tmp_path: Path,
 
 @pytest.mark.slow
 @pytest.mark.parametrize("command", [
-    ["study", "nao-prompting", "--children", "11", "--seed", "0", "--out",
+    ["study", "nao-prompting", "--participants", "11", "--seed", "0", "--out",
      "docs/nao_prompting_study"],
     ["study", "nao-imitation", "--seed", "0", "--out", "docs/nao_imitation_study"],
 ], ids=["nao-prompting", "nao-imitation"])

@@ -8,8 +8,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
 
-from bt_synth.options import MAX_ORDERS, Terminal
-from btsynth.cli.arguments import model_arguments, options_of, positive
+from btsynth.cli.arguments import model_arguments, options_of, tree_arguments
 from btsynth.cli.commands import Commands
 from btsynth.cli.files import Files, write, write_bytes, write_json
 from btsynth.cli.progress import Meter
@@ -60,29 +59,7 @@ def register(commands: Commands) -> None:
                                      "reference's .tree, or Graphviz DOT")
     compile_parser.add_argument("--report", type=Path, metavar="FILE",
                                 help="write the summary and per-state table as JSON")
-    compile_parser.add_argument("--no-ties", action="store_true",
-                                help="keep the solver's action in every state (no tie freedom)")
-    compile_parser.add_argument("--no-reorder", action="store_true",
-                                help="keep the root's children in action order")
-    compile_parser.add_argument("--orders", type=positive(int), default=MAX_ORDERS, metavar="N",
-                                help="orders of the root's children to try when there are too "
-                                     f"many to try all (default {MAX_ORDERS}; more may find a "
-                                     "smaller tree, slower)")
-    compile_parser.add_argument("--terminal", choices=[t.value for t in Terminal],
-                                default=Terminal.NO_ACTION.value,
-                                help="where the task is over (terminal goal states, dead "
-                                     "ends): the tree ticks no action (no-action, the "
-                                     "default), or those states are don't-cares "
-                                     "(dont-care: a smaller tree that may act there)")
-    compile_parser.add_argument("--reactive", action="store_true",
-                                help="build of ReactiveFallback / ReactiveSequence: conditions "
-                                     "re-checked every tick, a RUNNING action that no longer "
-                                     "applies halted")
-    compile_parser.add_argument("--groups", action="store_true",
-                                help="where exactly one of several atoms holds, write 'any of "
-                                     "these values' as NOT the others when shorter (an "
-                                     "Inverter over a Fallback of conditions: beyond the "
-                                     "paper's shape, verified the same)")
+    tree_arguments(compile_parser)
     compile_parser.add_argument("--stop-after", choices=("ground", "mdp", "simplify", "tree"),
                                 help="print that stage as canonical text and stop")
     compile_parser.set_defaults(run=compile_)

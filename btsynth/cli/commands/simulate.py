@@ -15,7 +15,6 @@ from collections.abc import Collection, Sequence
 from btsynth.cli.commands import Commands
 from btsynth.cli.worlds import WORLDS
 
-
 OWN = ("a world of your own: package.module:Name (a bt_runtime.world.World), or the name "
        "of a btsynth.worlds entry point (docs/examples/turn_taking)")
 
@@ -27,7 +26,7 @@ def register(commands: Commands, argv: Sequence[str] = ()) -> None:
                     "BehaviorTree.CPP 4.8 ticks it, and print what the robot did. "
                     f"WORLD is one of {', '.join(sorted(WORLDS))}, or {OWN}. "
                     "`btsynth simulate WORLD --help` lists that world's options.")
-    worlds = parser.add_subparsers(dest="world", metavar="WORLD", required=True)
+    worlds = parser.add_subparsers(dest="world_name", metavar="WORLD", required=True)
     for name in sorted(WORLDS):
         module = importlib.import_module(WORLDS[name])
         doc = module.__doc__ or ""

@@ -14,6 +14,7 @@ from btsynth.cli.arguments import seed
 from btsynth.cli.commands import Commands
 
 STUDIES: dict[str, str] = {"aba": "btsynth.cli.studies.aba", "gobot": "btsynth.cli.studies.gobot",
+                           "within": "btsynth.cli.studies.within",
                            "gobot-loop": "btsynth.cli.studies.gobot_loop",
                            "nao-imitation": "btsynth.cli.studies.nao_imitation",
                            "nao-prompting": "btsynth.cli.studies.nao_prompting"}
@@ -33,6 +34,9 @@ def register(commands: Commands, argv: Sequence[str] = ()) -> None:
                                  else None)
         sub.add_argument("--seed", type=seed, default=0, help="the study's seed (default 0)")
         sub.add_argument("--out", type=Path, required=True, metavar="DIR",
-                         help="the folder to write results.json, figures and report.md to")
+                         help="the folder to write results.json, figures and report.md to "
+                              "(written as a whole; a folder of other files is refused)")
+        sub.add_argument("--force", action="store_true",
+                         help="replace --out even when it holds files a study did not write")
         module.add_arguments(sub)
         sub.set_defaults(run=module.study)

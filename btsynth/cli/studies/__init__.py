@@ -1,69 +1,123 @@
-"""The studies of `btsynth study NAME`, one module each (`add_arguments`, `study`)."""
+"""The studies of `btsynth study NAME`, one module each (`add_arguments`, `study`).
+
+What every study shares is here: the tree a study runs (given, or compiled now through the
+one pipeline function with the study's model options), the check of `--out` before any
+work, and the one writer of a study's folder.
+
+A study's folder is written as a whole: every file into a temporary folder beside `--out`
+with a manifest (`.btsynth-study`, the files' names and SHA-256), then swapped into place.
+A study killed at any moment leaves the old folder or the new one, never a mix, and never
+files of an earlier study beside a later one's.  A non-empty `--out` that a study did not
+write (no manifest) is refused, unless `--force`.
+"""
 
 from __future__ import annotations
 
+import argparse
+import hashlib
 import os
-import sys
+import shutil
 import tempfile
+from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from btsynth.cli.files import Files
 from btsynth.errors import BtsynthError
 
 if TYPE_CHECKING:
     from bt_runtime.spec import Tree
 
-
-def compiled(domain: Path) -> Tree:
-    """The tree `btsynth compile DOMAIN` writes (default options), compiled now through
-    `bt_synth.pipeline`, so that a study never runs a stale tree."""
-    from bt_synth import pipeline
-    from bt_synth.options import Options
-    from btsynth.cli.progress import Meter
-    from ppddl.errors import PPDDLError
-    from ppddl.resolve import Library
-
-    options = Options()
-    library = Library(Files(), options.dialect)
-    try:
-        model = library.model(str(domain), None)
-        result = pipeline.run(model.domain, model.problem, options, progress=Meter())
-    except PPDDLError as error:
-        raise library.locate(error) from None
-    for warning in model.warnings:
-        print(f"warning: {warning}", file=sys.stderr)
-    if result.synthesis is None:
-        raise BtsynthError(f"{domain}: internal error: the compiler made no tree")
-    return result.synthesis.tree
+MANIFEST = ".btsynth-study"
 
 
-def study_tree(tree: Path | None, labels: Path | None, domain: Path, out: Path
-               ) -> tuple[Tree, str]:
+def compiled(args: argparse.Namespace, domain: Path, problem: Path | None = None) -> Tree:
+    """The tree `btsynth compile DOMAIN` writes with the study's model options, compiled
+    now (never a stale file)."""
+    from bt_synth.pipeline import Stage
+    from btsynth.cli.commands.model import need, run_model
+
+    result, _ = run_model(args, Stage.TREE, domain, problem)
+    return need(result.synthesis).tree
+
+
+def study_tree(args: argparse.Namespace, tree: Path | None, labels: Path | None,
+               domain: Path) -> tuple[Tree, str]:
     """The tree a study runs and where it came from: `--tree FILE` as given, else compiled
-    from `--domain` now.  Checks that --out can be written first."""
+    from `--domain` now with the model options."""
     from btsynth.cli.files import read_labels, read_tree
     from btsynth.cli.worlds import shown
 
     if tree is not None:
-        found = read_tree(tree, read_labels(labels))
-        writable(out)
-        return found, shown(tree)
-    writable(out)  # before the compile: a folder it cannot write says so at once
-    return compiled(domain), f"compiled from {shown(domain)}"
+        return read_tree(tree, read_labels(labels)), shown(tree)
+    return compiled(args, domain), f"compiled from {shown(domain)}"
 
 
-def writable(out: Path) -> None:
-    """Make --out a folder one can write to, or say why not, before any work is done."""
+def check_out(out: Path, force: bool = False) -> None:
+    """Refuse, before any work, an `--out` the study could not write or must not replace."""
+    if out.exists() and not out.is_dir():
+        raise BtsynthError(f"{out}: cannot write the study there: not a folder")
+    if out.is_dir() and any(out.iterdir()) and not (out / MANIFEST).exists() and not force:
+        raise BtsynthError(f"{out}: holds files a study did not write; choose an empty or "
+                           "new folder (--force replaces it)")
+    parent = out.resolve().parent
     try:
-        out.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=out):
+        parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=parent, prefix=f".{out.name}."):
             pass
     except OSError as error:
         raise BtsynthError(f"{out}: cannot write the study there: "
                            f"{error.strerror or error}") from None
-    if not os.access(out, os.W_OK):
-        raise BtsynthError(f"{out}: cannot write the study there: permission denied")
+
+
+def write_study(out: Path, files: Mapping[str, bytes]) -> None:
+    """Write a study's folder as a whole (see the module docstring)."""
+    out = out.resolve()
+    manifest = "".join(f"{hashlib.sha256(data).hexdigest()}  {name}\n"
+                       for name, data in sorted(files.items()))
+    staging = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.new."))
+    try:
+        for name, data in files.items():
+            (staging / name).parent.mkdir(parents=True, exist_ok=True)
+            (staging / name).write_bytes(data)
+        (staging / MANIFEST).write_text(manifest, encoding="utf-8")
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(staging, 0o777 & ~mask)
+        if not out.exists():
+            os.rename(staging, out)
+        elif not _exchange(staging, out):  # no atomic swap here: the nearest to it
+            aside = staging.with_name(staging.name.replace(".new.", ".old."))
+            os.rename(out, aside)
+            os.rename(staging, out)
+            shutil.rmtree(aside, ignore_errors=True)
+    except OSError as error:
+        raise BtsynthError(f"{out}: cannot write the study there: "
+                           f"{error.strerror or error}") from None
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)  # the earlier study, after a swap
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap two folders in one step (Linux's renameat2 with RENAME_EXCHANGE); False where
+    the system cannot."""
+    import ctypes
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        renameat2 = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    at_fdcwd, exchange = -100, 2
+    done = renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), exchange)
+    if done != 0:
+        errno = ctypes.get_errno()
+        if errno in (22, 38, 95):  # EINVAL, ENOSYS, EOPNOTSUPP: the file system cannot
+            return False
+        raise OSError(errno, os.strerror(errno))
+    return True
 
 
 def session_counts(text: str, flag: str, example: str, what: str) -> list[int]:

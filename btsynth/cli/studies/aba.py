@@ -16,16 +16,15 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from btsynth.cli.arguments import positive
-from btsynth.cli.files import read_text, write, write_bytes, write_json
+from btsynth.cli.arguments import model_arguments, options_of, positive, tree_arguments
+from btsynth.cli.files import read_text
 from btsynth.cli.progress import Meter
-from btsynth.cli.studies import session_counts, writable
-from btsynth.cli.worlds import shown
+from btsynth.cli.studies import check_out, session_counts, write_study
+from btsynth.cli.worlds import bundled, shown
 from btsynth.errors import BtsynthError
 from btsynth.precision import json_text
 
-ROOT = Path(__file__).resolve().parents[3]
-MODEL = ROOT / "domains" / "aba_trial.ppddl"
+MODEL = "aba_trial.ppddl"
 SWEEP = "8,16,32,64,128,256,512"
 
 
@@ -41,16 +40,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              " empty for none)")
     parser.add_argument("--prior", type=positive(float), default=1.0, metavar="ALPHA",
                         help="symmetric Dirichlet prior of fit (default 1)")
-    parser.add_argument("--domain", type=Path, default=MODEL, metavar="DOMAIN",
-                        help="the model (default domains/aba_trial.ppddl), domain and "
-                             "problem in one file")
     parser.add_argument("--world", type=Path, metavar="FILE",
                         help="TOML merged over the documented ABA world")
-    parser.add_argument("--discount", type=float, default=1.0, metavar="GAMMA",
-                        help="discount of the solved model (default 1: expected total "
-                             "reward; the bundled model is proper)")
-    parser.add_argument("--orders", type=positive(int), default=None, metavar="N",
-                        help="budget of the tree search (default the compiler's)")
+    model_arguments(parser, positional=False, domain=bundled(MODEL),
+                    domain_help="the model (default domains/aba_trial.ppddl), domain and "
+                                "problem in one file")
+    tree_arguments(parser)
+    parser.set_defaults(discount=1.0)  # expected total reward: the bundled model is proper
 
 
 def study(args: argparse.Namespace) -> int:
@@ -60,7 +56,6 @@ def study(args: argparse.Namespace) -> int:
     from bt_study.aba import Compiler, results, run_study
     from bt_study.aba_report import figure, report
     from bt_synth import fit as fitting
-    from bt_synth.options import Options
     from ppddl.errors import PPDDLError
 
     sweep = session_counts(args.sweep, "--sweep", "8,32,128", "a run")
@@ -70,11 +65,9 @@ def study(args: argparse.Namespace) -> int:
                        str(args.world or ""))
     text = read_text(args.domain)
     path = shown(args.domain)
-    options = Options(discount=args.discount)
-    if args.orders is not None:
-        options = Options(discount=args.discount, orders=int(args.orders))
+    options = options_of(args)
     out: Path = args.out
-    writable(out)
+    check_out(out, args.force)
     meter = Meter()
     try:
         compiler = Compiler(text, path, options, progress=meter)
@@ -87,14 +80,14 @@ def study(args: argparse.Namespace) -> int:
     data = results(done, world, path)
     pictures = figure(data)
     main = done.main
-    write_json(out / "results.json", data)
-    write_bytes(out / "aba.svg", pictures.svg)
-    write_bytes(out / "aba.png", pictures.png)
-    write(out / "report.md", report(data))
-    for name, rows in (("train.jsonl", main.training), ("test.jsonl", main.test)):
-        write(out / name, "".join(json_text(s.as_json(), indent=None) + "\n" for s in rows))
-    write(out / "fitted.ppddl", fitting.rewrite(text, path, main.fit))
-    write(out / "tree.xml", to_xml(main.model.tree))
+    rows = {name: "".join(json_text(s.as_json(), indent=None) + "\n" for s in found)
+            for name, found in (("train.jsonl", main.training), ("test.jsonl", main.test))}
+    write_study(out, {"results.json": (json_text(data) + "\n").encode("utf-8"),
+                      "aba.svg": pictures.svg, "aba.png": pictures.png,
+                      "report.md": report(data).encode("utf-8"),
+                      **{name: text.encode("utf-8") for name, text in rows.items()},
+                      "fitted.ppddl": fitting.rewrite(text, path, main.fit).encode("utf-8"),
+                      "tree.xml": to_xml(main.model.tree).encode("utf-8")})
     scores = data["main"]["scores"]
     print(f"{main.sessions} sessions, {len(main.training)} training and {len(main.test)} "
           "held-out tuples: " + ", ".join(

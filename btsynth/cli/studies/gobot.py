@@ -3,34 +3,32 @@
 `btsynth study gobot --participants 11 --phase-minutes 5 --seed S --out DIR` runs the
 paper's within-subjects data collection (GoBot paper §4) in the GoBot world
 (`bt_study.gobot`): the M-BT is domains/gobot_manual.xml, the S-BT is compiled from
-domains/gobot.ppddl (`--domain`) through `bt_synth.pipeline` when the study runs, the LIDAR
-baseline is domains/gobot_lidar.xml (`--no-lidar` leaves it out), and `--tree NAME=FILE`
-adds a condition or, with the name M-BT, S-BT or LIDAR, replaces that tree.  Writes
-DIR/results.json, DIR/fig9.svg, DIR/fig9.png and DIR/report.md.
+domains/gobot.ppddl (`--domain`, with every model option of `compile`) when the study runs,
+the LIDAR baseline is domains/gobot_lidar.xml (`--no-lidar` leaves it out), and `--tree
+NAME=FILE` adds a condition or, with the name M-BT, S-BT or LIDAR, replaces that tree; every
+condition is counterbalanced.  Writes DIR/results.json, DIR/fig9.svg, DIR/fig9.png and
+DIR/report.md.
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from btsynth.cli.arguments import positive
-from btsynth.cli.files import Files, read_labels, read_tree, write_bytes
+from btsynth.cli.arguments import model_arguments, positive, tree_arguments
+from btsynth.cli.files import read_labels, read_tree
 from btsynth.cli.progress import Meter
-from btsynth.cli.studies import writable
-from btsynth.cli.worlds import shown
+from btsynth.cli.studies import check_out, compiled, write_study
+from btsynth.cli.worlds import bundled, shown
 from btsynth.errors import BtsynthError
 
 if TYPE_CHECKING:
-    from bt_runtime.spec import Tree
-    from bt_study.gobot import Condition
+    from bt_study.within import Condition
 
-ROOT = Path(__file__).resolve().parents[3]
-MANUAL = ROOT / "domains" / "gobot_manual.xml"
-MODEL = ROOT / "domains" / "gobot.ppddl"
-LIDAR = ROOT / "domains" / "gobot_lidar.xml"
+MANUAL = "gobot_manual.xml"
+MODEL = "gobot.ppddl"
+LIDAR = "gobot_lidar.xml"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -41,11 +39,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--hz", type=positive(float), default=10.0,
                         help="tick rate of the simulated clock (default 10)")
     parser.add_argument("--tree", action="append", default=[], metavar="NAME=FILE",
-                        help="another condition (a .xml or .tree file), after the paper's "
-                             "three; the names M-BT, S-BT and LIDAR replace that tree")
-    parser.add_argument("--domain", type=Path, default=MODEL, metavar="DOMAIN",
-                        help="the model the S-BT is compiled from (default "
-                             "domains/gobot.ppddl)")
+                        help="another condition (a .xml or .tree file), counterbalanced with "
+                             "the paper's three; the names M-BT, S-BT and LIDAR replace "
+                             "that tree")
     parser.add_argument("--no-lidar", action="store_true",
                         help="leave out the LIDAR-policy baseline (GoBot paper §6.2)")
     parser.add_argument("--fresh-phases", action="store_true",
@@ -55,44 +51,47 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="TOML merged over the documented GoBot world")
     parser.add_argument("--labels", type=Path, metavar="FILE",
                         help="label map for abbreviated leaves of the trees (as for render)")
+    model_arguments(parser, positional=False, domain=bundled(MODEL),
+                    domain_help="the model the S-BT is compiled from (default "
+                                "domains/gobot.ppddl)")
+    tree_arguments(parser)
 
 
 def study(args: argparse.Namespace) -> int:
     """Run the study, write its files, and print what it found."""
-    from bt_study.gobot import run_study
+    from bt_study.gobot import MEASURES, run_study
     from bt_study.gobot_report import files
     from btsynth.cli.worlds.gobot import load
 
     out: Path = args.out
+    check_out(out, args.force)
     world = load(args.world)
-    labels = read_labels(args.labels)
-    conditions = _conditions(args, labels)
-    writable(out)
+    conditions = _conditions(args, read_labels(args.labels))
     meter = Meter()
     try:
-        run = run_study(conditions, world, participants=int(args.participants),
-                        seconds=60.0 * args.phase_minutes, hz=args.hz, seed=args.seed,
-                        fresh=args.fresh_phases, progress=meter.progress)
-        written = files(run)
+        result = run_study(conditions, world, participants=int(args.participants),
+                           seconds=60.0 * args.phase_minutes, hz=args.hz, seed=args.seed,
+                           fresh=args.fresh_phases, progress=meter.progress)
+        written = files(result)
     finally:
         meter.done()
-    for name, data in written.items():
-        write_bytes(out / name, data)
-    tests, counts = run.results["tests"], run.results["counts"]
-    for measure in ("mean_distance", "ambulatory", "steps", "time_near"):
-        test = tests[measure]
+    write_study(out, written)
+    for measure in MEASURES:
+        found = result.measures[measure]
+        test = found.test_json(result.design)
         f = "undefined" if test["F"] is None else f"{test['F']:.2f}"
         p = "" if test["p"] is None else f", p = {test['p']:.3g}"
-        said = ", ".join(f"{c} {v['count']}/{v['n']}" for c, v in counts[measure].items())
+        said = ", ".join(f"{c} {k.count}/{k.n}" for c, k in found.counts.items())
         print(f"{measure}: F({test['df'][0]}, {test['df'][1]}) = {f}{p}; vs control: {said}")
     print(f"wrote {', '.join(str(out / name) for name in written)}")
     return 0
 
 
 def _conditions(args: argparse.Namespace, labels: dict[str, str]) -> list[Condition]:
-    from bt_study.gobot import CONTROL, SYNTHESIZED, Condition
+    from bt_study.gobot import CONTROL, SYNTHESIZED
     from bt_study.gobot import LIDAR as LIDAR_NAME
     from bt_study.gobot import MANUAL as MANUAL_NAME
+    from bt_study.within import Condition
 
     given: dict[str, Path] = {}
     for spec in args.tree:
@@ -112,33 +111,15 @@ def _conditions(args: argparse.Namespace, labels: dict[str, str]) -> list[Condit
         return Condition(name, tree, shown(path), tree.counts()["total"])
 
     conditions = [Condition(CONTROL, None, "the robot present and inactive")]
-    conditions.append(from_file(MANUAL_NAME, given.pop(MANUAL_NAME, MANUAL)))
+    conditions.append(from_file(MANUAL_NAME, given.pop(MANUAL_NAME, bundled(MANUAL))))
     if SYNTHESIZED in given:
         conditions.append(from_file(SYNTHESIZED, given.pop(SYNTHESIZED)))
     else:
-        tree = _compiled(args)
+        tree = compiled(args, args.domain, args.problem)
         conditions.append(Condition(SYNTHESIZED, tree, f"compiled from {shown(args.domain)}",
                                     tree.counts()["total"]))
     lidar = given.pop(LIDAR_NAME, None)
     if lidar is not None or not args.no_lidar:
-        conditions.append(from_file(LIDAR_NAME, lidar or LIDAR))
+        conditions.append(from_file(LIDAR_NAME, lidar or bundled(LIDAR)))
     conditions += [from_file(name, path) for name, path in given.items()]
     return conditions
-
-
-def _compiled(args: argparse.Namespace) -> Tree:
-    """The S-BT, compiled from the model now (never a stale file)."""
-    from bt_study.gobot import synthesized_tree
-    from ppddl.dialect import Dialect
-    from ppddl.errors import PPDDLError
-    from ppddl.resolve import Library
-
-    library = Library(Files(), Dialect())
-    try:
-        model = library.model(str(args.domain), None)
-        tree = synthesized_tree(model.domain, model.problem)
-    except PPDDLError as error:
-        raise library.locate(error) from None
-    for warning in model.warnings:
-        print(f"warning: {warning}", file=sys.stderr)
-    return tree

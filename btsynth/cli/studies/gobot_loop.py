@@ -17,14 +17,14 @@ import argparse
 from pathlib import Path
 
 from btsynth.cli.arguments import positive
-from btsynth.cli.files import read_text, read_tree, write_bytes
+from btsynth.cli.files import read_text, read_tree
 from btsynth.cli.progress import Meter
-from btsynth.cli.studies import session_counts, writable
-from btsynth.cli.worlds import ROOT, shown
+from btsynth.cli.studies import check_out, session_counts, write_study
+from btsynth.cli.worlds import bundled, shown
 from btsynth.errors import BtsynthError
 
-MODEL = ROOT / "domains" / "gobot.ppddl"
-MANUAL = ROOT / "domains" / "gobot_manual.xml"
+MODEL = "gobot.ppddl"
+MANUAL = "gobot_manual.xml"
 SESSIONS = "1,3,11,30"
 WORLD_SESSIONS = 300  # bt_study.gobot_loop's defaults (not imported: --help stays light)
 EXPLORE_PHASES = 600
@@ -37,7 +37,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="length of every phase (default 5, as the paper)")
     parser.add_argument("--hz", type=positive(float), default=10.0,
                         help="tick rate of the simulated clock (default 10)")
-    parser.add_argument("--children", type=positive(int), default=30, metavar="K",
+    parser.add_argument("--held-out", type=positive(int), default=30, metavar="K",
                         help="held-out children every tree meets (default 30)")
     parser.add_argument("--world-sessions", type=positive(int), default=WORLD_SESSIONS,
                         metavar="W", help="sessions of the sample that measures the world's "
@@ -47,10 +47,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         f"branch (default {EXPLORE_PHASES})")
     parser.add_argument("--prior", type=positive(float), default=1.0, metavar="ALPHA",
                         help="symmetric Dirichlet prior of fit (default 1)")
-    parser.add_argument("--domain", type=Path, default=MODEL, metavar="DOMAIN",
+    parser.add_argument("--domain", type=Path, default=bundled(MODEL), metavar="DOMAIN",
                         help="the model, domain and problem in one file (default "
                              "domains/gobot.ppddl); its tree is the S-BT")
-    parser.add_argument("--manual", type=Path, default=MANUAL, metavar="TREE",
+    parser.add_argument("--manual", type=Path, default=bundled(MANUAL), metavar="TREE",
                         help="the M-BT (default domains/gobot_manual.xml)")
     parser.add_argument("--world", type=Path, metavar="FILE",
                         help="TOML merged over the documented GoBot world")
@@ -58,26 +58,29 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def study(args: argparse.Namespace) -> int:
     """Run the loop, write its files, and print what it found."""
-    from bt_study.gobot import CONTROL, SYNTHESIZED, Condition, check_conditions
+    from bt_study.gobot import CONTROL, SYNTHESIZED, GobotPhases, check_conditions
     from bt_study.gobot import MANUAL as MANUAL_NAME
     from bt_study.gobot_loop import Settings, compile_text, run_loop
     from bt_study.gobot_loop_report import files
+    from bt_study.within import Condition
     from btsynth.cli.worlds.gobot import load
 
     settings = Settings(sessions=counts(args.sessions), seed=args.seed,
                         seconds=60.0 * args.phase_minutes, hz=args.hz,
-                        children=int(args.children), world_sessions=int(args.world_sessions),
+                        children=int(args.held_out), world_sessions=int(args.world_sessions),
                         explore_phases=int(args.explore_phases), prior=args.prior)
     settings.check()
+    out: Path = args.out
+    check_out(out, args.force)
     world = load(args.world)
     manual = read_tree(args.manual)
     domain = shown(args.domain)
     written = compile_text(read_text(args.domain), domain)
-    check_conditions([Condition(CONTROL, None), Condition(MANUAL_NAME, manual,
-                                                          shown(args.manual)),
-                      Condition(SYNTHESIZED, written.tree, domain)], world)
-    out: Path = args.out
-    writable(out)
+    conditions = [Condition(CONTROL, None), Condition(MANUAL_NAME, manual, shown(args.manual)),
+                  Condition(SYNTHESIZED, written.tree, domain)]
+    check_conditions(conditions)
+    for condition in conditions:  # every leaf bound before minutes of work
+        GobotPhases(world).check(condition)
     meter = Meter()
     try:
         done = run_loop(written, manual, world, settings, domain, progress=meter.progress,
@@ -85,8 +88,7 @@ def study(args: argparse.Namespace) -> int:
         output = files(done)
     finally:
         meter.done()
-    for name, data in output.items():
-        write_bytes(out / name, data)
+    write_study(out, output)
     held = done.results["held_out"]
     for fitted in done.results["fits"]:
         name = f"refit-{fitted['sessions']}"

@@ -15,13 +15,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from btsynth.cli.files import read_text, write_bytes
+from btsynth.cli.arguments import model_arguments, tree_arguments
+from btsynth.cli.files import read_text
 from btsynth.cli.progress import Meter
-from btsynth.cli.studies import study_tree
-from btsynth.cli.worlds import ROOT, shown
+from btsynth.cli.studies import check_out, study_tree, write_study
+from btsynth.cli.worlds import bundled, shown
 from btsynth.errors import BtsynthError
 
-MODEL = ROOT / "domains" / "nao_imitation.ppddl"
+MODEL = "nao_imitation.ppddl"
 
 
 def count(text: str) -> int:
@@ -41,16 +42,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="simulated typically developing children (default 5)")
     parser.add_argument("--no-pilot", action="store_true",
                         help="leave out the grader's validation pilot (§II.C)")
-    parser.add_argument("--domain", type=Path, default=MODEL, metavar="DOMAIN",
-                        help="the model the trial-flow tree is compiled from (default "
-                             "domains/nao_imitation.ppddl)")
     parser.add_argument("--tree", type=Path, metavar="FILE",
                         help="run this trial-flow tree (.xml or .tree) instead of compiling "
                              "one")
     parser.add_argument("--labels", type=Path, metavar="FILE",
                         help="label map for an abbreviated --tree (as for render)")
     parser.add_argument("--world", type=Path, metavar="FILE",
-                        help="the world file (default bt_runtime/mocks/imitation/world.toml)")
+                        help="TOML merged over the documented NAO imitation world "
+                             "(bt_runtime/mocks/imitation/world.toml)")
+    model_arguments(parser, positional=False, domain=bundled(MODEL),
+                    domain_help="the model the trial-flow tree is compiled from (default "
+                                "domains/nao_imitation.ppddl)")
+    tree_arguments(parser)
 
 
 def study(args: argparse.Namespace) -> int:
@@ -63,7 +66,8 @@ def study(args: argparse.Namespace) -> int:
         raise BtsynthError("--asd 0 --td 0: a study needs at least one child")
     config = kid.load_config() if args.world is None else kid.load_config(
         read_text(args.world), str(args.world))
-    tree, source = study_tree(args.tree, args.labels, args.domain, out)
+    check_out(out, args.force)
+    tree, source = study_tree(args, args.tree, args.labels, args.domain)
     meter = Meter()
     try:
         result = run_study(tree, args.seed, config=config, asd=args.asd, td=args.td,
@@ -73,8 +77,7 @@ def study(args: argparse.Namespace) -> int:
     finally:
         meter.done()
     files = result.files()
-    for name, data in files.items():
-        write_bytes(out / name, data)
+    write_study(out, files)
     for group, g in result.results["summary"].items():
         print(f"{group.upper()}: {g['children']} children, performance "
               f"{g['performance_mean']} (SD {g['performance_sd']}) on 0-100, "

@@ -1,6 +1,6 @@
 """The NAO prompting study: 11 children's storytelling sessions, simulated.
 
-`btsynth study nao-prompting --children 11 --seed S --out DIR` runs Baraka et al.'s
+`btsynth study nao-prompting --participants 11 --seed S --out DIR` runs Baraka et al.'s
 evaluation (../shared/papers/nao_prompting.txt, §4): per child the session of Fig. 3
 (assessment, the profile by eq. (1), the main phase in alternating Exploit and Explore
 blocks, first mode and first screen counterbalanced) in the NAO prompting world.  The
@@ -15,32 +15,33 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from btsynth.cli.arguments import positive
-from btsynth.cli.files import read_text, read_tree, write_bytes
+from btsynth.cli.arguments import model_arguments, positive, tree_arguments
+from btsynth.cli.files import read_text, read_tree
 from btsynth.cli.progress import Meter
-from btsynth.cli.studies import study_tree
-from btsynth.cli.worlds import ROOT, shown
+from btsynth.cli.studies import check_out, study_tree, write_study
+from btsynth.cli.worlds import bundled, shown
 
-MODEL = ROOT / "domains" / "nao_prompting.ppddl"
-SESSION = ROOT / "domains" / "nao_prompting_session.xml"
+MODEL = "nao_prompting.ppddl"
+SESSION = "nao_prompting_session.xml"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--children", type=positive(int), default=11, metavar="N",
+    parser.add_argument("--participants", type=positive(int), default=11, metavar="N",
                         help="simulated children (default 11, as the paper)")
-    parser.add_argument("--domain", type=Path, default=MODEL, metavar="DOMAIN",
-                        help="the model the prompting tree is compiled from (default "
-                             "domains/nao_prompting.ppddl)")
     parser.add_argument("--tree", type=Path, metavar="FILE",
                         help="run this prompting tree (.xml or .tree) instead of compiling "
                              "one")
     parser.add_argument("--labels", type=Path, metavar="FILE",
                         help="label map for an abbreviated --tree (as for render)")
-    parser.add_argument("--session", type=Path, default=SESSION, metavar="FILE",
+    parser.add_argument("--session", type=Path, default=bundled(SESSION), metavar="FILE",
                         help="the session tree (default domains/nao_prompting_session.xml)")
     parser.add_argument("--world", type=Path, metavar="FILE",
                         help="TOML merged over the documented NAO prompting world "
                              "(bt_runtime/mocks/nao_prompting_world.toml)")
+    model_arguments(parser, positional=False, domain=bundled(MODEL),
+                    domain_help="the model the prompting tree is compiled from (default "
+                                "domains/nao_prompting.ppddl)")
+    tree_arguments(parser)
 
 
 def study(args: argparse.Namespace) -> int:
@@ -52,10 +53,11 @@ def study(args: argparse.Namespace) -> int:
     session = read_tree(args.session)
     world = load_world() if args.world is None else load_world(read_text(args.world),
                                                                str(args.world))
-    prompting, source = study_tree(args.tree, args.labels, args.domain, out)
+    check_out(out, args.force)
+    prompting, source = study_tree(args, args.tree, args.labels, args.domain)
     meter = Meter()
     try:
-        result = study_trees(prompting, session, world, children=int(args.children),
+        result = study_trees(prompting, session, world, children=int(args.participants),
                              seed=args.seed, progress=meter.progress,
                              sources={"prompting": source, "session": shown(args.session),
                                       "world": "bt_runtime/mocks/nao_prompting_world.toml"
@@ -65,8 +67,7 @@ def study(args: argparse.Namespace) -> int:
     files = {"results.json": results_json(result.results).encode("utf-8"),
              "figure.svg": result.svg, "figure.png": figure(result.results, "png"),
              "report.md": result.report.encode("utf-8")}
-    for name, data in files.items():
-        write_bytes(out / name, data)
+    write_study(out, files)
     summary = result.results["summary"]
     for task in ("jatt", "name"):
         a = summary["profile_accuracy"][task]

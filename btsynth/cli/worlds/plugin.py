@@ -103,19 +103,6 @@ def person_of(text: str | None, cls: type[World], params: Parameters,
     return found
 
 
-def make(cls: type[World], spec: str, params: Parameters, rng: Any,
-         person: Mapping[str, object]) -> World:
-    """The world of one run; what its constructor raises that is not btsynth's own is a
-    message naming the world, not a traceback."""
-    try:
-        return cls(params, rng, person)  # type: ignore[call-arg]
-    except BtsynthError:
-        raise
-    except Exception as error:  # the user's code: say where it failed
-        raise BtsynthError(f"{spec}: the world could not be made: "
-                           f"{type(error).__name__}: {error}") from None
-
-
 def simulate(args: argparse.Namespace) -> int:
     """Run TREE in the user's world and print it tick by tick."""
     import numpy as np
@@ -132,7 +119,7 @@ def simulate(args: argparse.Namespace) -> int:
     rng = np.random.default_rng(args.seed)
     person_rng, world_rng = rng.spawn(2)
     person = person_of(args.person, cls, params, person_rng)
-    world = make(cls, spec, params, world_rng, person)
+    world = cls(params, world_rng, person)  # type: ignore[call-arg]
     engine = start(tree, world, hz=args.hz, path=str(args.tree))
     ticks = None if args.duration is None else max(1, round(args.duration * args.hz))
     steps = run(engine, world, max_ticks=ticks)

@@ -131,7 +131,8 @@ def test_the_command_writes_the_same_files_for_the_same_seed(tmp_path: Path) -> 
         outputs.append({p.name: p.read_bytes() for p in sorted(out.iterdir())})
     assert outputs[0] == outputs[1]
     assert set(outputs[0]) == {"results.json", "aba.svg", "aba.png", "report.md",
-                               "train.jsonl", "test.jsonl", "fitted.ppddl", "tree.xml"}
+                               "train.jsonl", "test.jsonl", "fitted.ppddl", "tree.xml",
+                               ".btsynth-study"}
     data = json.loads(outputs[0]["results.json"])
     assert [a["sessions"] for a in data["sweep"]] == [2, 3]
     assert b"Table I" in outputs[0]["report.md"] and b"43.48" in outputs[0]["report.md"]

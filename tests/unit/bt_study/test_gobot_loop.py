@@ -18,7 +18,7 @@ from bt_runtime.mocks.gobot_config import load_world
 from bt_runtime.mocks.gobot_population import sample_child
 from bt_runtime.spec import from_xml
 from bt_study.errors import StudyError
-from bt_study.gobot import Condition, plan, results_json, run_sessions
+from bt_study.gobot import results_json, run_study
 from bt_study.gobot_loop import (
     EXPLORED,
     STUDY_LIMIT,
@@ -38,6 +38,7 @@ from bt_study.gobot_loop import (
     short,
 )
 from bt_study.gobot_loop_report import files
+from bt_study.within import Condition
 from bt_synth import fit as fitting
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -71,23 +72,26 @@ def trees(written: Model) -> dict[str, Any]:
 
 
 def test_the_sessions_are_the_studys_phase_for_phase(written: Model) -> None:
-    design, rng = plan(WORLD, 2, 4)
-    mine = record_sessions(trees(written), WORLD, design, rng, 20.0, 10.0, lambda label: None)
+    mine = record_sessions(trees(written), WORLD, 2, np.random.default_rng(4), 20.0, 10.0,
+                           lambda label: None)
     conditions = [Condition("control", None), Condition("M-BT", MANUAL),
                   Condition("S-BT", written.tree)]
-    theirs = run_sessions(conditions, WORLD, participants=2, seconds=20.0, hz=10.0, seed=4)
+    theirs = run_study(conditions, WORLD, participants=2, seconds=20.0, hz=10.0,
+                       seed=4).participants
     for a, b in zip(mine, theirs, strict=True):
-        assert a.order == b.order and a.child == b.child
+        assert a.order == b.order and a.child == b.person
         assert {c: m.as_json() for c, m in a.measures.items()} == \
-            {c: m.as_json() for c, m in b.phases.items()}
+            {c: dict(m) for c, m in b.phases.items()}
         assert a.phases["control"].transitions == ()  # the inactive robot decides nothing
         assert a.phases["control"].skipped.get("idle", 0) > 0
         assert a.phases["M-BT"].transitions and a.phases["S-BT"].transitions
 
 
 def test_more_sessions_only_add_data(written: Model) -> None:
-    one = record_sessions(trees(written), WORLD, *plan(WORLD, 1, 9), 20.0, 10.0, lambda _: None)
-    two = record_sessions(trees(written), WORLD, *plan(WORLD, 2, 9), 20.0, 10.0, lambda _: None)
+    one = record_sessions(trees(written), WORLD, 1, np.random.default_rng(9), 20.0, 10.0,
+                          lambda _: None)
+    two = record_sessions(trees(written), WORLD, 2, np.random.default_rng(9), 20.0, 10.0,
+                          lambda _: None)
     assert one[0].transitions == two[0].transitions
     first = refit(written, DOMAIN, list(two[0].transitions), 1.0, 1)
     both = refit(written, DOMAIN, [t for s in two for t in s.transitions], 1.0, 2)

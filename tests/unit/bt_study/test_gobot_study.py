@@ -18,18 +18,11 @@ from bt_runtime.mocks.gobot_config import load_world
 from bt_runtime.mocks.gobot_population import sample_child
 from bt_runtime.spec import from_xml, to_xml
 from bt_study.errors import StudyError
-from bt_study.gobot import (
-    MEASURES,
-    PAPER_CONDITIONS,
-    Condition,
-    plan,
-    results_json,
-    run_sessions,
-    run_study,
-    synthesized_tree,
-)
+from bt_study.gobot import MEASURES, PAPER_CONDITIONS, results_json, run_study
 from bt_study.gobot_report import files
 from bt_study.stats import analyse
+from bt_study.within import Condition
+from bt_synth import pipeline
 from btsynth.cli.files import Files
 from ppddl.resolve import Library
 
@@ -56,7 +49,7 @@ def results(seed: int, n: int = 2, conditions: list[Condition] = WITH_LIDAR,
             seconds: float = 20.0) -> dict[str, Any]:
     """results.json's data (as read back from its text), without drawing the figure."""
     run = run_study(conditions, WORLD, participants=n, seconds=seconds, seed=seed)
-    return json.loads(results_json(run.results))  # type: ignore[no-any-return]
+    return json.loads(results_json(run.as_json()))  # type: ignore[no-any-return]
 
 
 @pytest.fixture(scope="module")
@@ -77,23 +70,27 @@ def test_different_seeds_give_different_children() -> None:
     assert a["participants"][0]["phases"] != b["participants"][0]["phases"]
 
 
+def orders(conditions: list[Condition], n: int, seed: int) -> list[tuple[str, ...]]:
+    run = run_study(conditions, WORLD, participants=n, seconds=0.2, seed=seed)
+    return [p.order for p in run.participants]
+
+
 def test_orders_come_from_a_latin_square_over_the_papers_three_conditions() -> None:
-    design, _ = plan(WORLD, 11, seed=3)
-    orders = [a.order for a in design.assignments]
-    assert set(orders) == set(permutations(PAPER_CONDITIONS))  # every order at least once
+    found = orders(PAPER, 11, 3)
+    assert set(found) == set(permutations(PAPER_CONDITIONS))  # every order at least once
     for position in range(3):
-        tally = Counter(order[position] for order in orders)
+        tally = Counter(order[position] for order in found)
         assert sorted(tally.values()) == [3, 4, 4]  # as balanced as 11 children allow
-    assert [a.order for a in plan(WORLD, 11, seed=3)[0].assignments] == orders
+    assert orders(PAPER, 11, 3) == found
 
 
-def test_extra_conditions_come_after_and_change_no_child_and_no_paper_phase() -> None:
-    without = results(11, conditions=PAPER)
-    with_extra = results(11)
-    for a, b in zip(without["participants"], with_extra["participants"]):
-        assert a["child"] == b["child"]
-        assert b["order"] == a["order"] + ["LIDAR"]
-        assert {c: b["phases"][c] for c in PAPER_CONDITIONS} == a["phases"]
+def test_the_lidar_baseline_is_counterbalanced_never_always_last() -> None:
+    found = orders(WITH_LIDAR, 12, 5)
+    for position in range(4):  # a Williams square of 4: each condition once per position
+        assert Counter(order[position] for order in found) == Counter(
+            {c: 3 for c in (*PAPER_CONDITIONS, "LIDAR")}), position
+    follows = Counter((a, b) for order in found for a, b in zip(order, order[1:]))
+    assert len(follows) == 12 and set(follows.values()) == {3}  # carry-over balanced
 
 
 def test_adding_participants_changes_none_of_the_first() -> None:
@@ -108,7 +105,7 @@ def test_results_json_has_the_issues_shape(three: dict[str, Any]) -> None:
     assert isinstance(participants, list) and len(participants) == 3
     for p in participants:
         assert {"id", "age", "order", "phases"} <= set(p)
-        assert p["order"][:3] in [list(o) for o in permutations(PAPER_CONDITIONS)]
+        assert sorted(p["order"]) == sorted([*PAPER_CONDITIONS, "LIDAR"])
         assert set(p["phases"]) == set(p["order"])
         for measures in p["phases"].values():
             assert set(measures) == set(MEASURES)
@@ -121,7 +118,8 @@ def test_results_json_has_the_issues_shape(three: dict[str, Any]) -> None:
             [("control", "M-BT"), ("control", "S-BT"), ("M-BT", "S-BT")]
         assert all({"a", "b", "diff", "p"} <= set(t) for t in test["tukey"])
         assert "sphericity" in test and "p_gg" in test
-    assert set(three["extra"]) == {"LIDAR"}
+    assert set(three["beside"]) == {"LIDAR"}
+    assert three["study"]["analysed"] == list(PAPER_CONDITIONS)
 
 
 def test_the_tests_are_bt_study_stats_on_the_per_participant_numbers(
@@ -162,9 +160,10 @@ def test_each_phase_starts_where_the_last_left_robot_and_child() -> None:
     assert (kid["x"], kid["y"]) == pytest.approx(first.end.child, abs=1e-6)
     assert first.end.robot[:2] != pytest.approx(WORLD.robot.start[:2], abs=1e-3)  # it moved
     # and a fresh phase starts at the world's start
-    fresh = run_sessions(PAPER, WORLD, participants=1, seconds=10.0, hz=10.0, seed=2,
-                         fresh=True)
-    carried = run_sessions(PAPER, WORLD, participants=1, seconds=10.0, hz=10.0, seed=2)
+    fresh = run_study(PAPER, WORLD, participants=1, seconds=10.0, hz=10.0, seed=2,
+                      fresh=True).participants
+    carried = run_study(PAPER, WORLD, participants=1, seconds=10.0, hz=10.0,
+                        seed=2).participants
     first_phase = carried[0].order[0]
     assert fresh[0].phases[first_phase] == carried[0].phases[first_phase]
     assert [fresh[0].phases[c] for c in carried[0].order[1:]] != \
@@ -172,22 +171,25 @@ def test_each_phase_starts_where_the_last_left_robot_and_child() -> None:
 
 
 def test_the_study_refuses_conditions_it_cannot_run() -> None:
+    def study(conditions: list[Condition], n: int = 1) -> object:
+        return run_study(conditions, WORLD, participants=n, seconds=1, hz=10, seed=0)
+
     with pytest.raises(StudyError, match="first conditions are control, M-BT, S-BT"):
-        run_sessions(PAPER[1:], WORLD, participants=1, seconds=1, hz=10, seed=0)
+        study(PAPER[1:])
     with pytest.raises(StudyError, match="distinct"):
-        run_sessions(PAPER + [PAPER[1]], WORLD, participants=1, seconds=1, hz=10, seed=0)
+        study(PAPER + [PAPER[1]])
     bad = from_xml('<root BTCPP_format="4" main_tree_to_execute="T"><BehaviorTree ID="T">'
                    '<Dance name="(dance)"/></BehaviorTree><TreeNodesModel><Action ID="Dance"/>'
                    '</TreeNodesModel></root>', "bad.xml")
-    with pytest.raises(LoadError, match="means nothing in the GoBot world"):
-        run_sessions(PAPER + [Condition("mine", bad, "bad.xml")], WORLD, participants=1,
-                     seconds=1, hz=10, seed=0)
+    with pytest.raises(LoadError, match=r"leaf 'Dance' \('\(dance\)'\) is not registered"):
+        study(PAPER + [Condition("mine", bad, "bad.xml")])
     with pytest.raises(StudyError, match="at least one participant"):
-        run_sessions(PAPER, WORLD, participants=0, seconds=1, hz=10, seed=0)
+        study(PAPER, 0)
 
 
 def test_the_synthesized_tree_is_the_one_in_docs() -> None:
     library = Library(Files())
     model = library.model(str(ROOT / "domains/gobot.ppddl"), None)
-    compiled = synthesized_tree(model.domain, model.problem)
-    assert to_xml(compiled) == (ROOT / "docs/gobot.xml").read_text()
+    synthesis = pipeline.run(model.domain, model.problem).synthesis
+    assert synthesis is not None
+    assert to_xml(synthesis.tree) == (ROOT / "docs/gobot.xml").read_text()

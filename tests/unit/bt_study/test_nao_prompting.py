@@ -20,7 +20,7 @@ from bt_study.nao_prompting import Study, results_json, study
 ROOT = Path(__file__).resolve().parents[3]
 TEXTS = tuple((ROOT / p).read_text(encoding="utf-8") for p in (
     "docs/nao_prompting.xml", "domains/nao_prompting_session.xml",
-    "domains/nao_prompting_world.toml"))
+    "bt_runtime/mocks/nao_prompting_world.toml"))
 TICK = 0.1  # the world's 10 Hz clock
 # True profiles that cover every level of both tasks, so that Exploit meets every f.
 PROFILES = [Profile(j, n) for j, n in zip([1, 2, 3, 4, 5] * 2, [5, 4, 3, 2, 1, 1, 2, 3, 4, 5])]

@@ -1,0 +1,114 @@
+"""A turn-taking game as a btsynth world: a robot and a child roll a ball to each other.
+
+Written against the documented protocol alone (`bt_runtime.world`, DESIGN.md §9).  The child
+lives in continuous time: while it attends, it takes its turn after a while (sooner for 3 s
+after a prompt); its attention drifts and comes back; a call or a praise may bring it back.
+The robot senses whose turn it is, whether the child attends, and whether the child has
+just played.  The child knows nothing of the tree: it reacts to what the robot does.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+
+import numpy as np
+
+from bt_runtime.world import RUNNING, SUCCESS, Leaf, Parameters, Registration, Status, Step, World
+
+TURN, PROMPT, CALL, PRAISE = "(take-turn)", "(prompt)", "(call-back)", "(praise)"
+
+
+class TurnTaking(World):
+    defaults = """
+# Every number is a choice of this example: no study measured them.  Seconds.
+[robot]
+durations = [2.0, 1.5, 1.5, 1.0]  # take-turn, prompt, call-back, praise
+[population]  # each child's traits, uniform in [low, high]
+turn_s = [2.0, 8.0]         # mean time to take its turn while attending
+prompt_gain = [1.0, 4.0]    # how much faster, in the 3 s after a prompt
+drift_s = [10.0, 40.0]      # mean time until its attention drifts
+return_s = [5.0, 20.0]      # mean time until it comes back by itself
+call_chance = [0.4, 0.9]    # a call brings it back
+praise_chance = [0.3, 0.8]  # a praise brings it back
+"""
+
+    @classmethod
+    def draw_person(cls, parameters: Parameters, rng: np.random.Generator) -> dict[str, float]:
+        return {key: round(float(rng.uniform(*parameters.pair(f"population.{key}", low=0.0))), 3)
+                for key in parameters.table("population")}
+
+    def __init__(self, parameters: Parameters, rng: np.random.Generator,
+                 person: Mapping[str, float] | None = None) -> None:
+        self.rng = rng
+        self.child = dict(person or self.draw_person(parameters, rng))
+        times = parameters.numbers("robot.durations", 4, low=0.1)
+        self.durations = dict(zip((TURN, PROMPT, CALL, PRAISE), times))
+        self.turn, self.attending, self.played = "robot", True, False
+        self.now, self.prompted_until, self.on_task = 0.0, -1.0, 0.0
+        self.doing: dict[int, tuple[str, float]] = {}  # leaf → (action, when it ends)
+        self.turns = self.prompts = 0
+
+    def registration(self) -> Registration:
+        r = Registration()
+        r.condition("(turn robot)", lambda leaf: self.turn == "robot")
+        r.condition("(turn child)", lambda leaf: self.turn == "child")
+        r.condition("(attention on-task)", lambda leaf: self.attending)
+        r.condition("(attention off-task)", lambda leaf: not self.attending)
+        r.condition("(just-played)", lambda leaf: self.played)
+        for action in (TURN, PROMPT, CALL, PRAISE):
+            r.action(action, self._start(action), self._running, self._halted)
+        return r.sync_action("(wait)", lambda leaf: SUCCESS)
+
+    def _start(self, action: str) -> Callable[[Leaf], Status]:
+        def start(leaf: Leaf) -> Status:
+            self.played = self.played and action != TURN
+            self.prompts += action == PROMPT
+            self.doing[leaf.uid] = (action, self.now + self.durations[action])
+            return self._running(leaf)
+        return start
+
+    def _running(self, leaf: Leaf) -> Status:
+        action, end = self.doing[leaf.uid]
+        if self.now + 1e-9 < end:
+            return RUNNING
+        del self.doing[leaf.uid]
+        if action == TURN:
+            self.turn = "child"
+        elif action == PROMPT:
+            self.prompted_until = self.now + 3.0
+        elif action == PRAISE:
+            self.played = False
+        chance = {CALL: "call_chance", PRAISE: "praise_chance"}.get(action)
+        if chance and not self.attending:
+            self.attending = bool(self.rng.random() < self.child[chance])
+        return SUCCESS
+
+    def _halted(self, leaf: Leaf) -> None:
+        self.doing.pop(leaf.uid, None)  # the robot stops at once
+
+    def observe(self) -> tuple[str, ...]:
+        atoms = [f"(turn {self.turn})", f"(attention {'on' if self.attending else 'off'}-task)"]
+        return tuple(sorted(atoms + (["(just-played)"] if self.played else [])))
+
+    def advance(self, period: float) -> bool:
+        c, draw = self.child, self.rng.random
+        if self.attending:
+            self.on_task += period
+            self.attending = draw() >= 1 - math.exp(-period / c["drift_s"])
+            gain = c["prompt_gain"] if self.now < self.prompted_until else 1.0
+            if self.turn == "child" and draw() < 1 - math.exp(-period * gain / c["turn_s"]):
+                self.turn, self.played, self.turns = "robot", True, self.turns + 1
+        elif draw() < 1 - math.exp(-period / c["return_s"]):
+            self.attending = True
+        self.now += period
+        return True
+
+    def state(self) -> dict[str, object]:
+        return {"child_turns": self.turns, "robot": [a for a, _ in self.doing.values()]}
+
+    def measures(self, steps: Sequence[Step]) -> dict[str, float]:
+        seconds = max(self.now, 1e-9)
+        return {"turns_per_minute": 60.0 * self.turns / seconds,
+                "prompts_per_turn": self.prompts / max(self.turns, 1),
+                "time_on_task": self.on_task / seconds}
