@@ -28,8 +28,9 @@ sys.path.insert(0, str(ROOT))
 
 from bt_runtime.mocks.gobot_config import load_world  # noqa: E402
 from bt_runtime.spec import from_xml  # noqa: E402
-from bt_study.gobot import Condition, analyse_sessions, run_sessions  # noqa: E402
+from bt_study.gobot import run_study  # noqa: E402
 from bt_study.gobot_report import figure  # noqa: E402
+from bt_study.within import Condition  # noqa: E402
 
 
 def command(extra: list[str], repeat: int) -> tuple[float, float]:
@@ -70,22 +71,17 @@ def main() -> None:
     best = (float("inf"), float("inf"))
     for seed in range(args.repeat):
         start, start_cpu = time.perf_counter(), time.process_time()
-        sessions = run_sessions(conditions, world, participants=11, seconds=300.0, hz=10.0,
-                                seed=seed)
+        result = run_study(conditions, world, participants=11, seconds=300.0, hz=10.0,
+                           seed=seed)
         best = min(best, (time.perf_counter() - start, time.process_time() - start_cpu))
     start, start_cpu = time.perf_counter(), time.process_time()
-    results, analyses = analyse_sessions(sessions, conditions, {"conditions": [
-        c.name for c in conditions]})
-    analysis = (time.perf_counter() - start, time.process_time() - start_cpu)
-    results["study"]["conditions"] = [c.name for c in conditions]
-    start, start_cpu = time.perf_counter(), time.process_time()
-    figure(results, analyses)
+    figure(result)
     drawn = (time.perf_counter() - start, time.process_time() - start_cpu)
     wall, cpu = best
     print(f"\nIn one process: the sessions (99,000 ticks of world + engine + measures) "
           f"{wall:.1f} s wall clock ({99_000 / wall:,.0f} ticks/s), {cpu:.1f} s CPU "
-          f"({99_000 / cpu:,.0f} ticks/s); the analysis of four measures "
-          f"{analysis[0]:.2f} s (first call: scipy's import included); Fig. 9 (SVG and PNG) "
+          f"({99_000 / cpu:,.0f} ticks/s), the analysis of four measures included; Fig. 9 "
+          f"(SVG and PNG) "
           f"{drawn[0]:.1f} s wall, {drawn[1]:.1f} s CPU (matplotlib's import included).")
 
 

@@ -36,7 +36,9 @@ sys.path.insert(0, str(ROOT))
 
 from bt_runtime.mocks.gobot_config import default_world_text, load_world  # noqa: E402
 from bt_runtime.spec import Tree, from_xml  # noqa: E402
-from bt_study.gobot import Condition, run_study, synthesized_tree  # noqa: E402
+from bt_study.gobot import run_study  # noqa: E402
+from bt_study.within import Condition  # noqa: E402
+from bt_synth import pipeline  # noqa: E402
 
 ALPHA = 0.05
 
@@ -162,9 +164,15 @@ def trees() -> dict[str, Tree]:
     model = Library(Files()).model(str(ROOT / "domains/gobot.ppddl"), None)
     return {"M-BT": from_xml((ROOT / "domains/gobot_manual.xml").read_text(),
                              "domains/gobot_manual.xml"),
-            "S-BT": synthesized_tree(model.domain, model.problem),
+            "S-BT": _synthesized(model.domain, model.problem),
             "LIDAR": from_xml((ROOT / "domains/gobot_lidar.xml").read_text(),
                               "domains/gobot_lidar.xml")}
+
+
+def _synthesized(domain: Any, problem: Any) -> Tree:
+    synthesis = pipeline.run(domain, problem).synthesis
+    assert synthesis is not None
+    return synthesis.tree
 
 
 def one(job: tuple[str, bool, int, bool, float]) -> dict[str, Any]:
@@ -178,7 +186,7 @@ def one(job: tuple[str, bool, int, bool, float]) -> dict[str, Any]:
         conditions.append(Condition("LIDAR", t["LIDAR"]))
     start = time.process_time()
     results = run_study(conditions, world, participants=11, seconds=seconds, seed=seed,
-                        fresh=fresh).results
+                        fresh=fresh).as_json()
     out = summarise(results)
     out["cpu"] = time.process_time() - start
     return out
@@ -205,8 +213,8 @@ def summarise(results: dict[str, Any]) -> dict[str, Any]:
         "ambulatory_p": results["tests"]["ambulatory"]["p"],
         "time_near_p": results["tests"]["time_near"]["p"],
     }
-    if "LIDAR" in results["extra"]:
-        vs = results["extra"]["LIDAR"]["mean_distance"]["vs_control"]
+    if "LIDAR" in results["beside"]:
+        vs = results["beside"]["LIDAR"]["mean_distance"]["vs_control"]
         out["lidar_closer"] = vs["count"]["count"]
         out["lidar_p"] = vs["signed_rank"]["p"]
     return out
