@@ -57,6 +57,7 @@ from ppddl.ast import (
     When,
 )
 from ppddl.check import arithmetic
+from ppddl.groups import functional_groups, object_types, of_type
 from ppddl.printer import print_expression
 
 GroundAtom: TypeAlias = tuple[str, ...]  # (predicate, argument, …)
@@ -345,14 +346,7 @@ class _Grounder:
         self.unary_atoms = options.semantics.unary_atoms_only
         self.unary_groups = options.semantics.unary_groups
         self._undefined: list[str] = []  # ground actions left out, with the value they lack
-        self.supertypes: dict[str, set[str]] = {}
-        for declared in domain.types:
-            self.supertypes.setdefault(declared.name, set()).update(declared.types)
-        self.objects: dict[str, set[str]] = {}  # object → all its types
-        for item in domain.constants + (problem.objects if problem else ()):
-            types = self.objects.setdefault(item.name, set())
-            for t in item.types or ("object",):
-                types |= self._ancestors(t)
+        self.objects = object_types(domain, problem)  # object → all its types
         fluent: set[str] = set()
         for action in domain.actions:
             if action.effect is not None:
@@ -365,18 +359,8 @@ class _Grounder:
         self.fluent_predicates = fluent | {a[0] for a, p in self.init_true.items() if p < 1} \
             | {a.predicate for c in constraints for a in _constraint_atoms(c)}
 
-    def _ancestors(self, t: str) -> set[str]:
-        result, todo = {"object"}, [t]
-        while todo:
-            x = todo.pop()
-            if x not in result:
-                result.add(x)
-                todo.extend(self.supertypes.get(x, ()))
-        return result | {t}
-
     def of_type(self, types: tuple[str, ...]) -> list[str]:
-        wanted = set(types or ("object",))
-        return [o for o, ts in self.objects.items() if ts & wanted]
+        return of_type(self.objects, types)
 
     # -- init
 
@@ -436,11 +420,12 @@ class _Grounder:
     # -- functional groups
 
     def _groups(self) -> list[list[GroundAtom]]:
-        found: list[list[GroundAtom]] = []
-        constraints = self.domain.constraints + (self.problem.constraints if self.problem
-                                                 else ())
-        for c in constraints:
-            self._constraint_groups(c, {}, found)
+        """The members of each functional group (`ppddl.groups`: one per binding of the
+        variables that pick a group), as state variables are named in these semantics."""
+        declared = functional_groups(self.domain, self.problem)
+        found = [[self._member(a) for a in g.members] for g in declared]
+        self.domain_grouped: set[GroundAtom] = {
+            self._member(a) for g in declared if not g.in_problem for a in g.members}
         if self.unary_groups:  # every unary predicate is functional within itself
             grouped = {a for g in found for a in g}
             for p in self.domain.predicates:
@@ -455,21 +440,8 @@ class _Grounder:
                 merged.append(members)
         return merged
 
-    def _constraint_groups(self, c: Constraint, binding: dict[str, str],
-                           found: list[list[GroundAtom]]) -> None:
-        match c:
-            case ConstraintAnd(args):
-                for x in args:
-                    self._constraint_groups(x, binding, found)
-            case ConstraintForall() | AtMostOnce():
-                parts = _distribute(c)
-                for parameters, group in parts:
-                    atoms: list[GroundAtom] = []
-                    for b in self._all_bindings(parameters, binding):
-                        for f in group.args:
-                            if isinstance(f, Atom):
-                                atoms.append(self._atom(f, b))
-                    found.append(atoms)
+    def _member(self, atom: GroundAtom) -> GroundAtom:
+        return atom[:2] if self.unary_atoms else atom
 
     # -- bindings
 
@@ -711,19 +683,13 @@ class _Grounder:
             indices = tuple(self.index[a] for a in members)
             mask = sum(1 << i for i in indices)
             if self.unary_groups:
-                exactly = any(self._constrained(a) for a in members)
+                exactly = any(a in self.domain_grouped for a in members)
             else:
                 initially = sum(1 for a in members if self.init_true.get(a, 0) >= 1)
                 exactly = initially == 1 and not any(
                     _may_empty(a.effect, mask) for a in actions)
             result.append(Group(indices, exactly, mask))
         return tuple(result)
-
-    def _constrained(self, atom: GroundAtom) -> bool:
-        groups: list[list[GroundAtom]] = []
-        for c in self.domain.constraints:
-            self._constraint_groups(c, {}, groups)
-        return any(atom in g for g in groups)
 
     # -- initial states and goal
 
@@ -862,18 +828,6 @@ def _constraint_atoms(c: Constraint) -> Iterator[Atom]:
         case ConstraintAnd(args):
             for x in args:
                 yield from _constraint_atoms(x)
-
-
-def _distribute(c: Constraint) -> list[tuple[tuple[Typed, ...], AtMostOnce]]:
-    """`(forall (?x) (and A B))` → the groups of `(forall (?x) A)` and `(forall (?x) B)`."""
-    match c:
-        case AtMostOnce():
-            return [((), c)]
-        case ConstraintForall(parameters, body):
-            return [(parameters + inner, group) for inner, group in _distribute(body)]
-        case ConstraintAnd(args):
-            return [part for x in args for part in _distribute(x)]
-    raise TypeError(c)
 
 
 def _both(parts: list[GroundEffect]) -> GroundEffect:

@@ -82,12 +82,15 @@ class Semantics:
     toolbox_policy: bool = False
     """The policy is pymdptoolbox's ValueIteration at ε = 0.01 from V = 0, ties to the
     lowest index (the exact values and optimal sets are still computed)."""
+    pairs_as_given: bool = False
+    """DOMAIN and PROBLEM given together are one model whatever domain the problem names
+    (with a warning; `ppddl.resolve`)."""
 
 
 DEFAULT = Semantics("default")
 REFERENCE = Semantics("reference", unary_groups=True, unary_atoms_only=True,
                       ignores_goal=True, summed_rewards=True, unavailable_self_loops=True,
-                      toolbox_policy=True)
+                      toolbox_policy=True, pairs_as_given=True)
 SEMANTICS = {s.name: s for s in (DEFAULT, REFERENCE)}
 
 

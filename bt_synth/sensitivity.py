@@ -4,7 +4,8 @@ For every probability and reward written as a plain number (`model_numbers.Numbe
 line and column, its value as written), `sensitivity` finds the interval of values in
 which **the policy stays optimal**: the solved policy π (`Solution.policy`, the one the
 tree is compiled from) keeps an optimal action in every state where it acts, with every
-other number fixed.  Inside the interval the tree compiled now is still an optimal tree;
+other number fixed except the siblings of a probability (`Held` says which, and every
+printed interval says so).  Inside the interval the tree compiled now is still an optimal tree;
 at each end `Change` names the first state where π's action stops being optimal, its
 action and the one that becomes better, and how many states change at that value.
 
@@ -28,7 +29,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, fields, is_dataclass, replace
+from dataclasses import dataclass, field, fields, is_dataclass, replace
+from enum import Enum
 from fractions import Fraction
 from typing import Any
 
@@ -37,23 +39,44 @@ from bt_synth.model_numbers import Catalogue, Number
 from bt_synth.parametric import Analysis, Change, Interval
 from ppddl.ast import Domain, Probabilistic, Problem, Update
 
-__all__ = ["Change", "Interval", "Sensitivity", "check", "describe", "moved", "sensitivity",
-           "solve_moved"]
+__all__ = ["Change", "Held", "Interval", "Sensitivity", "check", "describe", "moved",
+           "sensitivity", "solve_moved"]
 
 STEP = 1e-6
 """How far outside and inside a bound `verify` moves the number (times its scale)."""
 
 
+HELD = ("every other number fixed except the siblings of the same probabilistic: moving a "
+        "probability rescales the other branches of its probabilistic so that their total "
+        "stays, and a lone branch trades with the implicit \"no change\"")
+"""How the numbers that do not move are held, as DESIGN.md §11 words it."""
+
+
+class Held(Enum):
+    """What the other numbers do while one moves: the `others` of every printed interval."""
+
+    FIXED = "others fixed"  # a reward: every other number stays as written
+    RESCALED = "siblings rescaled"  # a branch: the other branches of its probabilistic scale
+    TRADED = "trades with no change"  # a lone branch (or siblings all 0): "no change" gives
+
+
 @dataclass(frozen=True)
 class Sensitivity:
-    """Every number's interval, narrowest (relative width) first, then the nearest end."""
+    """Every number's interval, narrowest (relative width) first, then the nearest end;
+    `held` says, by `Number.index`, how the others are held while it moves."""
 
     intervals: tuple[Interval, ...]
     discount: float
     notes: tuple[str, ...] = ()
+    held: Mapping[int, Held] = field(default_factory=dict)
+
+    def others(self, interval: Interval) -> Held:
+        return self.held.get(interval.number.index, Held.FIXED)
 
     def as_json(self) -> dict[str, object]:
-        return {"discount": self.discount, "numbers": [i.as_json() for i in self.intervals],
+        return {"discount": self.discount, "held": HELD,
+                "numbers": [i.as_json() | {"others": self.others(i).value}
+                            for i in self.intervals],
                 "notes": list(self.notes)}
 
 
@@ -94,7 +117,16 @@ def sensitivity(run: pipeline.Run, texts: Mapping[str, str] | None = None, *,
     if unused:
         notes.append(f"{len(unused)} number{'s' if len(unused) > 1 else ''} enter no ground "
                      f"action of this problem (first: {unused[0]})")
-    return Sensitivity(tuple(intervals), run.solution.discount, tuple(notes))
+    held = {n.index: _held(catalogue, n) for n in numbers}
+    return Sensitivity(tuple(intervals), run.solution.discount, tuple(notes), held)
+
+
+def _held(catalogue: Catalogue, number: Number) -> Held:
+    """How the other numbers are held while `number` moves (as `moved` moves them)."""
+    if number.kind != "probability" or number.node is None or number.branch is None:
+        return Held.FIXED
+    p = catalogue.nodes[number.node].probabilities
+    return Held.RESCALED if sum(p) - p[number.branch] > 0 else Held.TRADED
 
 
 def _rounded(x: float) -> float:
@@ -215,8 +247,9 @@ def _changes(run: pipeline.Run, number: Number, value: float, change: Change) ->
 
 
 def describe(result: Sensitivity, limit: int | None = None) -> str:
-    """The intervals, narrowest first: one line per number, then the change at each end."""
-    lines = [f"{'number':<36} {'kind':<11} {'written':>9}  interval"]
+    """The intervals, narrowest first: one line per number (with how the other numbers are
+    held while it moves), then the change at each end."""
+    lines = [f"{'number':<36} {'kind':<11} {'written':>9}  {'interval':<22}  others"]
     shown = result.intervals if limit is None else result.intervals[:limit]
     for item in shown:
         n = item.number
@@ -224,7 +257,9 @@ def describe(result: Sensitivity, limit: int | None = None) -> str:
             f"[{item.low_limit:g}" if item.lower is None else f"{item.lower:.6g}"
         high = "+inf" if item.upper is None and item.high_limit is None else \
             f"{item.high_limit:g}]" if item.upper is None else f"{item.upper:.6g}"
-        lines.append(f"{n.where:<36} {n.kind:<11} {n.written:>9}  {low} .. {high}"
+        interval = f"{low} .. {high}"
+        lines.append(f"{n.where:<36} {n.kind:<11} {n.written:>9}  {interval:<22}  "
+                     f"{result.others(item).value}"
                      + ("  (no ground action uses it)" if item.rows == 0 else ""))
         for side, change in (("below", item.at_lower), ("above", item.at_upper)):
             if change is not None:

@@ -9,7 +9,9 @@ negative or sum above 1, constructs btsynth cannot turn into an MDP (numeric flu
 an effect changes, numeric comparisons, FOND's `oneof` unless read as uniform, durative
 actions) are errors, each naming what it refuses.  A construct used without its
 requirement flag is a warning (real files do this constantly), as is an action that can
-never apply because it needs a predicate nothing makes true.
+never apply because it needs a predicate nothing makes true.  Functional groups that share
+an atom, and an `:init` that makes (or can make) two members of one group true, are errors
+(`ppddl.groups`), checked once every name is known to be right.
 
 Numeric fluents other than reward and total-cost are read as constants: their values come
 from `:init` (`(= (price g1 m1) 5)`) and they may appear in the amounts of rewards and
@@ -69,6 +71,7 @@ from ppddl.ast import (
 )
 from ppddl.dialect import STRICT, Dialect
 from ppddl.errors import Diagnostic, PPDDLError
+from ppddl.groups import findings
 from ppddl.printer import number, print_expression
 
 __all__ = ["Dialect", "Report", "arithmetic", "check_domain", "check_problem",
@@ -130,6 +133,7 @@ def check_domain(domain: Domain, dialect: Dialect = STRICT) -> Report:
     """Check a domain on its own."""
     checker = _Checker(domain, dialect)
     checker.domain()
+    checker.groups(None)
     return checker.finish(domain.requirements)
 
 
@@ -145,6 +149,7 @@ def check_problem(problem: Problem, domain: Domain, dialect: Dialect = STRICT) -
     checker.quiet = False
     checker.report = Report()
     checker.problem(problem)
+    checker.groups(problem)
     return checker.finish(domain.requirements + problem.requirements)
 
 
@@ -573,6 +578,18 @@ class _Checker:
                     else:
                         self.error("at-most-once takes atoms, such as "
                                    "(at-most-once (p a) (p b))", a.span)
+
+    def groups(self, problem: Problem | None) -> None:
+        """Groups that overlap, an `:init` that breaks one (`ppddl.groups`): once every name
+        is known to be right, and for a problem only what its domain alone does not show."""
+        if self.report.errors:
+            return
+        alone: set[tuple[Span | None, bool]] = set()
+        if problem is not None:
+            alone = {(f.span, f.in_problem) for f in findings(self.domain_ast, None)}
+        for f in findings(self.domain_ast, problem):
+            if (f.span, f.in_problem) not in alone:
+                self.error(f.message, f.span, in_domain=not f.in_problem)
 
     # -- problem
 

@@ -1,12 +1,25 @@
-"""Which domain a problem means: one lookup rule for every command (DESIGN.md §2).
+"""Which domain a problem means, and which problem a domain: one rule for every command
+(DESIGN.md §2).
 
-A problem names its domain.  The domain is looked up, in order, in the problem's own file,
-among the files the user gave, and in the problem's folder, the first place that has one
-of that name winning; a problem that names no domain takes the one domain of its file or of
-the files given.  `check` checks a problem against the first candidate it agrees with;
-`model` (what `compile`, `solve` and every other command that takes a model use) also
-refuses a choice it would have to make silently: two files beside the problem that define
-its domain, or a domain given without the problem it needs.
+A problem's domain.  A problem that names its domain, `(:domain N)`, gets the domain N of
+the first of these places that defines one: the problem's own file, the files given, the
+PPDDL files in the problem's folder.  N defined in two files of that place is ambiguous,
+and no place defining N is an error that says which domains the folder does define: a
+domain is never taken under another name.  A problem that names no domain takes the one
+domain of its own file, else the one domain of the files given.
+
+A domain's problem.  Given a domain without a problem, a command that takes a model
+(`compile`, `solve`, `simulate --mock model`, `diff --domain`, `fit`, `sensitivity`, …)
+uses the problem in the domain's file; else the problem in a file beside it (its folder)
+that names the domain (in a file without its own copy of the domain), if there is exactly
+one, and says so in a note; two or more are ambiguous, and the files are named.  Only a domain with no problem anywhere there is the
+model on its own, and only when it needs no objects or `:init` (`needs_problem`).
+
+`model` (every command that takes a model) refuses every choice it would otherwise make
+silently: two definitions in the first place that has one, or a DOMAIN and a PROBLEM given
+together when the problem's domain is not the one in DOMAIN's file.  `check`, which checks
+files rather than building a model, checks a problem against the first domain of that
+place it agrees with, and warns when the place has more than one.
 
 This module does no I/O: the command line hands it a `Sources`, which reads files and lists
 folders.
@@ -140,35 +153,60 @@ class Library:
 
     # -- the lookup rule
 
-    def candidates(self, problem: Problem, own: SourceFile) -> list[tuple[Domain, SourceFile]]:
-        """The domains `problem` may mean: in its own file, the files given, its folder."""
+    def candidates(self, problem: Problem, own: SourceFile) -> tuple[str, list[Candidate]]:
+        """The domains `problem` may mean, from the first place that has one: its own file,
+        the files given, its folder; and where that place is (for messages)."""
         local = [(d, own) for d in own.domains]
         if problem.domain is None:
             if local:
-                return local
+                return "in this file", local
             every = [(d, f) for f in self.given for d in f.domains]
-            return every if len(every) == 1 else []
+            return "among the files given", every
         named = [c for c in local if c[0].name == problem.domain]
         if named:
-            return named
+            return "in this file", named
         given = [(d, f) for f in self.given for d in f.domains if d.name == problem.domain]
         if given:
-            return given
-        self._search(own.path)
-        return self.domains.get(problem.domain, [])
+            return "among the files given", given
+        beside = self._search(own.path)
+        return "beside this problem", [(d, f) for d, f in self.domains.get(problem.domain, [])
+                                       if self.sources.identity(f.path) in beside]
 
-    def _search(self, path: str) -> None:
+    def _search(self, path: str) -> set[str]:
+        """Read the PPDDL files in the folder of `path`; return their identities."""
+        found = set()
         for sibling in self.sources.siblings(path):
-            folder_key = self.sources.identity(sibling)
-            if folder_key not in self.searched:
-                self.searched.add(folder_key)
+            key = self.sources.identity(sibling)
+            found.add(key)
+            if key not in self.searched:
+                self.searched.add(key)
                 self.add(sibling, given=False)
+        return found
 
     def names_beside(self, path: str) -> list[str]:
         """The domains defined in the folder of `path`."""
         keys = {self.sources.identity(s) for s in self.sources.siblings(path)}
         return sorted({d.name for cs in self.domains.values() for d, f in cs
                        if self.sources.identity(f.path) in keys})
+
+    def missing(self, problem: Problem, own: SourceFile) -> Diagnostic:
+        """No place defines the domain `problem` names (or, naming none, one domain)."""
+        where = problem.domain_span or problem.span
+        if problem.domain is None:
+            count = len([d for f in self.given for d in f.domains])
+            return Diagnostic("error", f"this problem names no domain, and {count} domains "
+                              "are given; name one with (:domain …)" if count else
+                              "this problem names no domain; give the domain file too", where)
+        broken = [b.path for b in self.broken.get(problem.domain, [])]
+        if broken:
+            return Diagnostic("error", f"its domain '{problem.domain}' ({broken[0]}) has "
+                              "errors", where)
+        return Diagnostic("error", f"domain '{problem.domain}' not found in this file, the "
+                          f"files given or the problem's folder{self._hint(own.path)}", where)
+
+    def _hint(self, path: str) -> str:
+        others = self.names_beside(path)
+        return f"; this folder defines {', '.join(repr(o) for o in others)}" if others else ""
 
     # -- `btsynth check`
 
@@ -187,112 +225,172 @@ class Library:
                 f.diagnostics.extend(report.diagnostics)
 
     def _check_problem(self, problem: Problem, f: SourceFile) -> Report | Diagnostic:
-        """Check `problem` against the first domain of its name it agrees with."""
-        where = problem.domain_span or problem.span
-        name = f"'{problem.domain}'" if problem.domain else "for this problem"
+        """Check `problem` against the first domain of its place it agrees with."""
+        where, found = self.candidates(problem, f)
+        if problem.domain is None and len(found) > 1 and where != "in this file":
+            found = []  # several domains given and none named: the problem means none
         first: Report | None = None
         broken: list[str] = []
-        for domain, domain_file in self.candidates(problem, f):
+        for domain, domain_file in found:
             if any(x.severity == "error" for x in check_domain(domain, self.dialect).diagnostics):
                 broken.append(domain_file.path)
                 continue
             report = check_problem(problem, domain, self.dialect)
             if not report.errors:
+                files = _files(found)
+                if len(files) > 1:
+                    report.diagnostics.append(Diagnostic(
+                        "warning", f"{_ambiguous(problem, where, files)}; checked against "
+                        f"{domain_file.path} (compile, solve and every command that takes a "
+                        "model refuse to choose)", problem.domain_span or problem.span))
                 return report
             first = first or report
         if first is not None:
             return first
-        broken += [b.path for b in self.broken.get(problem.domain or "", [])]
         if broken:
-            return Diagnostic("error", f"its domain {name} ({broken[0]}) has errors", where)
-        return Diagnostic("error", f"domain {name} not found in this file, the files given "
-                          f"or the problem's folder{self._hint(f.path)}", where)
-
-    def _hint(self, path: str) -> str:
-        others = self.names_beside(path)
-        return f"; this folder defines {', '.join(repr(o) for o in others)}" if others else ""
+            return Diagnostic("error", f"its domain {_name(problem)} ({broken[0]}) has errors",
+                              problem.domain_span or problem.span)
+        return self.missing(problem, f)
 
     # -- every command that takes a model
 
-    def model(self, domain_path: str, problem_path: str | None = None) -> Resolved:
-        """The domain and problem of DOMAIN [PROBLEM]: the problem may sit in the domain's
-        file, and a problem file alone finds its domain by the lookup rule."""
+    def model(self, domain_path: str, problem_path: str | None = None, *,
+              as_given: bool = False) -> Resolved:
+        """The domain and problem of DOMAIN [PROBLEM] by the rule above: a problem in
+        DOMAIN's file or in PROBLEM, else the one problem beside DOMAIN that names it; a
+        problem file alone as DOMAIN finds its domain by the lookup rule.
+
+        `as_given` (the reference's reading, `--semantics reference`) pairs DOMAIN's one
+        domain with PROBLEM, given as two files, whatever domain the problem names, and
+        warns where the name differs: the reference's published cases are paired so."""
         files = [self.add(domain_path)] + ([self.add(problem_path)] if problem_path else [])
         for f in files:
-            if f.error is not None:
-                if f.error.span is None:
-                    raise BtsynthError(f"{f.path}: {f.error.message}")
-                raise PPDDLError(f.error.message, f.error.span, f.path, f.text)
-        domains = [d for f in files for d in f.domains]
+            _raise_parse_error(f)
         problems = [(p, f) for f in files for p in f.problems]
         if len(problems) > 1:
             raise BtsynthError(f"{len(problems)} problems given; name one file with one "
                                "problem")
-        problem, own = problems[0] if problems else (None, None)
-        notes: list[str] = []
-        warnings: list[str] = []
-        if problem is not None and own is not None and not domains:
-            domain = self._beside(problem, own)
-        elif not domains:
+        if problems:
+            problem, own = problems[0]
+            first = files[0]
+            if as_given and first is not own and len(first.domains) == 1:
+                domain = first.domains[0]
+                if domain.name == problem.domain:
+                    return Resolved(domain, problem)
+                return Resolved(domain, problem, warnings=(
+                    f"{own.path}: the problem names domain {_name(problem)}; paired as "
+                    f"given with domain '{domain.name}' of {first.path}, as the reference "
+                    "does (--semantics reference)",))
+            return Resolved(self._domain_of(problem, own, first), problem)
+        domains = files[0].domains
+        if problem_path is not None:
+            raise BtsynthError(f"{problem_path}: no (define (problem …)) here")
+        if not domains:
             raise BtsynthError(f"{domain_path}: no (define (domain …)) here")
-        elif problem is None:
-            domain = self._alone(domains, domain_path, notes)
-        else:
-            domain = self._paired(problem, domains, warnings)
-        return Resolved(domain, problem, tuple(notes), tuple(warnings))
+        if len(domains) > 1:
+            raise BtsynthError(f"{domain_path}: {len(domains)} domains and no problem; give "
+                               "the problem that says which")
+        return self._problem_of(domains[0], files[0])
 
-    def _beside(self, problem: Problem, own: SourceFile) -> Domain:
-        """The one domain of the problem's name in its folder."""
-        if problem.domain is None:
-            raise PPDDLError("this problem names no domain; give the domain file too",
-                             problem.span, own.path, own.text)
-        self._search(own.path)
-        found = [(d, f) for d, f in self.domains.get(problem.domain, []) if f is not own]
-        files = list(dict.fromkeys(f.path for _, f in found))
-        if len(files) > 1:
-            raise PPDDLError(f"domain '{problem.domain}' is defined in {len(files)} files "
-                             f"beside this problem ({', '.join(files)}); give the one to use "
-                             "as DOMAIN", problem.domain_span, own.path, own.text)
+    def _domain_of(self, problem: Problem, own: SourceFile, first: SourceFile) -> Domain:
+        """The one domain `problem` means; when DOMAIN is another file than the problem's,
+        the domain must be DOMAIN's."""
+        where, found = self.candidates(problem, own)
+        files = _files(found)
+        span = problem.domain_span or problem.span
         if not found:
-            broken = [b.path for b in self.broken.get(problem.domain, [])]
-            if broken:
-                raise PPDDLError(f"its domain '{problem.domain}' ({broken[0]}) has errors",
-                                 problem.domain_span, own.path, own.text)
-            raise PPDDLError(f"domain '{problem.domain}' not found in this file or the "
-                             f"problem's folder{self._hint(own.path)}",
-                             problem.domain_span, own.path, own.text)
-        return found[0][0]
+            missing = self.missing(problem, own)
+            raise PPDDLError(missing.message, missing.span, own.path, own.text)
+        if len(found) > 1:
+            raise PPDDLError(_ambiguous(problem, where, files) + "; give the one to use as "
+                             "DOMAIN", span, own.path, own.text)
+        domain, domain_file = found[0]
+        if first is own or domain_file is first:
+            return domain
+        if domain_file is own:
+            raise PPDDLError(f"this file defines the problem's domain {_name(problem)} itself, "
+                             f"and DOMAIN {first.path} is another file; give this file alone",
+                             span, own.path, own.text)
+        given = ", ".join(repr(d.name) for d in first.domains) or "none"
+        raise PPDDLError(f"this problem names domain {_name(problem)}, which DOMAIN "
+                         f"{first.path} does not define (it defines {given}); "
+                         f"{domain_file.path} beside the problem does: give that file as "
+                         "DOMAIN, or the problem alone", span, own.path, own.text)
 
-    def _paired(self, problem: Problem, domains: list[Domain], warnings: list[str]) -> Domain:
-        if problem.domain is None:
-            if len(domains) > 1:
-                raise PPDDLError(f"{len(domains)} domains given and this problem names none",
-                                 problem.span, problem.path)
-            return domains[0]
-        named = [d for d in domains if d.name == problem.domain]
-        if named:
-            return named[0]
-        if len(domains) > 1:
-            raise PPDDLError(f"domain '{problem.domain}' not found among the files given",
-                             problem.domain_span, problem.path)
-        domain = domains[0]  # the user paired them explicitly, as the reference does
-        warnings.append(f"{problem.path}: the problem names domain '{problem.domain}'; "
-                        f"using domain '{domain.name}' from {domain.path}")
-        return domain
-
-    def _alone(self, domains: list[Domain], path: str, notes: list[str]) -> Domain:
-        """A domain without a problem: fine when it needs neither objects nor `:init`."""
-        if len(domains) > 1:
-            raise BtsynthError(f"{path}: {len(domains)} domains and no problem; give the "
-                               "problem that says which")
-        domain = domains[0]
+    def _problem_of(self, domain: Domain, own: SourceFile) -> Resolved:
+        """`domain` with the one problem beside it that names it, or alone."""
+        found, broken = self._problems_beside(domain, own)
+        if len(found) + len(broken) > 1:
+            files = list(dict.fromkeys([f.path for _, f in found] + [f.path for f in broken]))
+            raise PPDDLError(f"domain '{domain.name}' has no problem in its file, and "
+                             f"{len(found) + len(broken)} problems beside it name it "
+                             f"({', '.join(files)}); give DOMAIN PROBLEM to choose",
+                             domain.span, own.path, own.text)
+        for f in broken:  # the problem meant, with the error that stops its parse
+            _raise_parse_error(f)
+        if found:
+            problem, beside = found[0]
+            return Resolved(domain, problem, notes=(
+                f"{own.path}: the problem is '{problem.name}' from {beside.path}, the one "
+                "problem beside this domain that names it",))
         reason = needs_problem(domain)
         if reason is not None:
             raise PPDDLError(f"domain '{domain.name}' has no problem here, and it needs one: "
-                             f"{reason}; give DOMAIN PROBLEM", domain.span, domain.path)
-        notes.append(f"{path}: no problem: the model is domain '{domain.name}' over its "
-                     "constants, with no :init and no goal")
-        return domain
+                             f"{reason}; give DOMAIN PROBLEM", domain.span, own.path, own.text)
+        return Resolved(domain, None, notes=(
+            f"{own.path}: no problem: the model is domain '{domain.name}' over its "
+            "constants, with no :init and no goal",))
+
+    def _problems_beside(self, domain: Domain, own: SourceFile
+                         ) -> tuple[list[tuple[Problem, SourceFile]], list[SourceFile]]:
+        """The problems beside `own` that name `domain` (in files that do not define it
+        themselves), and the files beside it that name it but fail to parse."""
+        named = re.compile(r"\(\s*:domain\s+" + re.escape(domain.name) + r"\s*\)",
+                           re.IGNORECASE)
+        found: list[tuple[Problem, SourceFile]] = []
+        broken: list[SourceFile] = []
+        mine = self.sources.identity(own.path)
+        for sibling in self.sources.siblings(own.path):
+            try:  # only a file that names the domain is parsed
+                if self.sources.identity(sibling) == mine or not named.search(
+                        decode(self.sources.read(sibling))):
+                    continue
+            except OSError:
+                continue
+            f = self.add(sibling, given=False)
+            if f.error is not None:
+                broken.append(f)
+            elif not any(d.name == domain.name for d in f.domains):
+                found.extend((p, f) for p in f.problems if p.domain == domain.name)
+        return found, broken
+
+
+Candidate = tuple[Domain, SourceFile]
+
+
+def _files(found: list[Candidate]) -> list[str]:
+    return list(dict.fromkeys(f.path for _, f in found))
+
+
+def _name(problem: Problem) -> str:
+    return f"'{problem.domain}'" if problem.domain else "for this problem"
+
+
+def _ambiguous(problem: Problem, where: str, files: list[str]) -> str:
+    if problem.domain is None:
+        return f"this problem names no domain, and several are defined {where} " \
+               f"({', '.join(files)})"
+    if len(files) == 1:
+        return f"domain '{problem.domain}' is defined twice {where}"
+    return (f"domain '{problem.domain}' is defined in {len(files)} files {where} "
+            f"({', '.join(files)})")
+
+
+def _raise_parse_error(f: SourceFile) -> None:
+    if f.error is not None:
+        if f.error.span is None:
+            raise BtsynthError(f"{f.path}: {f.error.message}")
+        raise PPDDLError(f.error.message, f.error.span, f.path, f.text)
 
 
 def needs_problem(domain: Domain) -> str | None:

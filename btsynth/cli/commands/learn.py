@@ -47,8 +47,10 @@ def register(commands: Commands) -> None:
     sens_parser = commands.add_parser(
         "sensitivity", help="how far each number may move before the optimal policy changes",
         description="For every probability and reward written in the model, the interval in "
-                    "which the solved policy stays optimal (all other numbers fixed) and the "
-                    "first action change at each end, narrowest first.")
+                    "which the solved policy stays optimal and the first action change at "
+                    "each end, narrowest first; every other number is fixed except the "
+                    "siblings of a probability, which are rescaled so that their total "
+                    "stays (a lone branch trades with \"no change\").")
     model_arguments(sens_parser, positional=True)
     sens_parser.add_argument("--json", type=Path, metavar="FILE", help="write every interval")
     sens_parser.add_argument("--all", action="store_true", help="print every number")
@@ -179,7 +181,7 @@ def sensitivity(args: argparse.Namespace) -> int:
                                  progress=meter.progress)
     meter.done()
     sys.stdout.write(f"discount {found.discount:g}: the interval of each number in which the "
-                     "solved policy stays optimal, all other numbers fixed\n")
+                     f"solved policy stays optimal, {analysis.HELD}\n")
     sys.stdout.write(analysis.describe(found, None if args.all else 20))
     failed = [i.number.where for i in found.intervals if i.verified is False]
     if failed:

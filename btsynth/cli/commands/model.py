@@ -99,7 +99,8 @@ def run_model(args: argparse.Namespace, until: Stage, domain: Path, problem: Pat
     options = options_of(args)
     library = Library(Files(), options.dialect)
     try:
-        resolved = library.model(str(domain), str(problem) if problem else None)
+        resolved = library.model(str(domain), str(problem) if problem else None,
+                                 as_given=options.semantics.pairs_as_given)
         parsed = time.perf_counter() - started
         result = pipeline.run(resolved.domain, resolved.problem, options, until=until,
                               progress=Meter())
@@ -111,7 +112,8 @@ def run_model(args: argparse.Namespace, until: Stage, domain: Path, problem: Pat
         print(f"note: {note}", file=sys.stderr)
     found = result.model.warnings
     if found:
-        files = " ".join(dict.fromkeys(str(p) for p in (domain, problem) if p))
+        problem_path = resolved.problem.path if resolved.problem else None
+        files = " ".join(dict.fromkeys(str(p) for p in (domain, problem or problem_path) if p))
         print(f"{len(found)} warning{'s' if len(found) > 1 else ''} "
               f"(btsynth check -v {files} shows them)", file=sys.stderr)
     from bt_synth.summary import timing

@@ -172,12 +172,16 @@ def test_sensitivity_command_writes_the_json(tmp_path: Path,
     assert cli.main(["sensitivity", str(model), "--json", str(out)]) == 0
     printed = capsys.readouterr().out
     assert "discount 0.96" in printed and "(safe) -> (risky)" in printed
+    assert sensitivity.HELD in printed.splitlines()[0]
     data = json.loads(out.read_text("utf-8"))
+    assert data["held"] == sensitivity.HELD
     rows = data["numbers"]
     assert {tuple(sorted(r)) for r in rows} == {tuple(sorted(
         ["path", "line", "col", "kind", "written", "value", "lower", "upper", "at_lower",
-         "at_upper", "range", "relative_width", "rows", "verified"]))}
+         "at_upper", "range", "relative_width", "rows", "verified", "others"]))}
     p = next(r for r in rows if r["written"] == "0.02")
+    assert p["others"] == "trades with no change"  # a lone branch
+    assert {r["others"] for r in rows if r["kind"] == "reward"} == {"others fixed"}
     assert p["lower"] is None and p["at_lower"] is None and p["range"] == [0.0, 1.0]
     assert p["at_upper"] == {"state": [], "from": "(safe)", "to": "(risky)", "states": 1}
     assert p["upper"] == pytest.approx(1 / 26) and p["verified"] is True
@@ -258,3 +262,19 @@ def test_the_aba_trial_by_depth_is_the_direct_solve_and_holds_through_solve(
                 assert x == pytest.approx(y, abs=1e-9)
         assert (a.at_lower, a.at_upper) == (b.at_lower, b.at_upper)
         assert sensitivity.check(run, a), a.number.where
+
+
+def test_every_printed_interval_says_how_the_other_numbers_are_held(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """DESIGN.md §11: a branch rescales its siblings, a lone branch trades with "no
+    change", a reward moves with every other number fixed; each line says which."""
+    model = tmp_path / "coin.ppddl"
+    model.write_text(GAMBLE.replace("(probabilistic 0.02 (and (done) (increase (reward) 2)))",
+                                    "(probabilistic 0.5 (and (done) (increase (reward) 2)) "
+                                    "0.5 (done))"), encoding="utf-8")
+    assert cli.main(["sensitivity", str(model), "--no-verify"]) == 0
+    rows = [line for line in capsys.readouterr().out.splitlines()
+            if line.startswith(str(model))]
+    kinds = {(line.split()[1], line.split("  ")[-1].strip()) for line in rows}
+    assert kinds == {("probability", "siblings rescaled"), ("reward", "others fixed")}
+

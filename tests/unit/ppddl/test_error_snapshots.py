@@ -57,14 +57,18 @@ FOLDERS = sorted(p.parent.name for p in ERRORS.glob("*/command"))
 @pytest.mark.parametrize("name", FOLDERS)
 def test_folder_snapshot(name: str, update_golden: bool, capsys: pytest.CaptureFixture[str],
                          monkeypatch: pytest.MonkeyPatch) -> None:
-    """A case that needs several files: `command` holds the btsynth arguments, `expected`
-    what it must print (stderr, then stdout); it must fail."""
+    """A case that needs several files: each line of `command` is one btsynth command, and
+    `expected` what each prints (`$ btsynth …`, then its stderr and stdout).  A command
+    whose output has an error must exit 1, any other 0."""
     monkeypatch.chdir(ROOT)
     folder = ERRORS / name
-    status = cli.main(shlex.split((folder / "command").read_text(encoding="utf-8")))
-    captured = capsys.readouterr()
-    out = captured.err + captured.out
+    outputs, statuses = [], []
+    for line in (folder / "command").read_text(encoding="utf-8").splitlines():
+        statuses.append(cli.main(shlex.split(line)))
+        captured = capsys.readouterr()
+        outputs.append(f"$ btsynth {line}\n{captured.err}{captured.out}")
+    out = "".join(outputs)
     if update_golden:
         (folder / "expected").write_text(out, encoding="utf-8")
     assert out == (folder / "expected").read_text(encoding="utf-8")
-    assert status == 1
+    assert statuses == [1 if ": error: " in o else 0 for o in outputs]
