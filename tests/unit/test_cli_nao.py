@@ -310,6 +310,25 @@ def test_grade_errors(text: str, message: str, tmp_path: Path,
     capsys.readouterr()
 
 
+def test_grade_refuses_a_recording_it_cannot_grade(wave_file: Path, tmp_path: Path,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    """One frame, and the same gesture in millimetres: an error naming what is wrong."""
+    lines = wave_file.read_text().splitlines()
+    one = tmp_path / "one.jsonl"
+    one.write_text(lines[0] + "\n")
+    status, out, err = run(["grade", str(one), "--gesture", "wave"], capsys)
+    assert (status, out) == (1, "")
+    assert err == (f"{one}: error: 1 frame is too short to grade: a TC holds for 10 "
+                   "consecutive frames, and the shortest window is 1 s\n")
+    records = [json.loads(line) for line in lines]
+    for r in records:
+        r["joints"] = {k: [c * 1000 for c in v] for k, v in r["joints"].items()}
+    millimetres = tmp_path / "mm.jsonl"
+    millimetres.write_text("".join(json.dumps(r) + "\n" for r in records))
+    status, out, err = run(["grade", str(millimetres), "--gesture", "wave"], capsys)
+    assert status == 1 and out == "" and "the joints look like millimetres" in err
+
+
 # ---------------------------------------------------------------- committed files
 
 

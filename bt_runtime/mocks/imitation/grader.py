@@ -9,7 +9,10 @@ consecutive frames.  Five sliding windows of 1 to 5 s, updated at every frame, c
 gesture completed within 5 s; the grade of a recording is the best grade of any window.
 
 Every reading of an ambiguous or inconsistent place of the paper is listed, formula beside
-reading, in docs/imitation_grader.md; the `TC` specs below carry both texts.
+reading, in docs/imitation_grader.md; the `TC` specs below carry both texts, and a grade
+prints the relation it evaluates (reach-out's TC1 and TC2 are impossible as printed: R7, R8).
+`plausible` refuses a recording the grader would score without meaning: too short, frames
+too far apart to be a tracked stream, or joints not in metres.
 
 Implementation: per-frame relations are (n,) arrays; for each window length L the windows
 ending at every frame are the rows of an (n - L + 1, L) view, so a whole recording is graded
@@ -28,7 +31,7 @@ import numpy.typing as npt
 from numpy.lib.stride_tricks import sliding_window_view
 
 from bt_runtime.mocks.imitation.holt import HoltParameters, smooth
-from bt_runtime.mocks.imitation.skeleton import SIDES, Arm, Frames, arm
+from bt_runtime.mocks.imitation.skeleton import ELBOW, SHOULDER, SIDES, WRIST, Arm, Frames, arm
 from bt_runtime.spec import TreeError
 
 Bool = npt.NDArray[np.bool_]
@@ -44,7 +47,12 @@ TWO_HANDS = frozenset({"raise-two", "reach-out"})
 
 
 class GradeError(TreeError):
-    """A gesture name the grader does not know."""
+    """A gesture name the grader does not know, or a recording it cannot grade."""
+
+
+BODY = (0.05, 0.8)
+"""Plausible median lengths (m) of an upper arm, a forearm and the breadth of the
+shoulders, from a toddler's to a tall adult's, with room for Kinect's joint noise."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -70,7 +78,8 @@ class Thresholds:
 
 @dataclass(frozen=True, slots=True)
 class TcResult:
-    """One TC in the best window: held per hand; its longest run of the relation (s) and,
+    """One TC in the best window: the relation evaluated (and the paper's formula where
+    btsynth reads it otherwise), held per hand; its longest run of the relation (s) and,
     for movement conditions, the movement reached (m)."""
 
     name: str
@@ -79,10 +88,11 @@ class TcResult:
     hands: dict[str, bool]
     seconds: float | None
     movement: float | None
+    paper: str | None = None  # the paper's formula, where it is not what is evaluated
 
     def as_json(self) -> dict[str, object]:
-        return {"name": self.name, "relation": self.relation, "held": self.held,
-                "hands": dict(self.hands),
+        return {"name": self.name, "relation": self.relation, "paper": self.paper,
+                "held": self.held, "hands": dict(self.hands),
                 "seconds": None if self.seconds is None else round(self.seconds, 3),
                 "movement_m": None if self.movement is None else round(self.movement, 4)}
 
@@ -138,6 +148,8 @@ class Grade:
             hands = ", ".join(f"{h} {'yes' if v else 'no'}" for h, v in tc.hands.items())
             lines.append(f"  {tc.name} {'held' if tc.held else 'no  '}  {tc.relation}"
                          f"  [{hands}{'; ' + ', '.join(how) if how else ''}]")
+            if tc.paper is not None:
+                lines.append(f"       in place of the paper's {tc.paper}")
         if self.feedback:
             lines.append(f"  feedback: \"{self.feedback}\"")
         return "\n".join(lines)
@@ -228,6 +240,12 @@ class TC:
     rel: Relation | None = None
     hold: str = "hold"
     up: str = ""
+    reading: Callable[[Thresholds], str] | None = None  # what is evaluated, if not `relation`
+    why: str = ""  # why the paper's formula is read so (docs/imitation_grader.md)
+
+    def evaluated(self, th: Thresholds) -> str:
+        """The relation as evaluated with `th`: the paper's, or btsynth's reading of it."""
+        return self.relation if self.reading is None else self.reading(th)
 
     def frames(self, th: Thresholds) -> int:
         value: int = getattr(th, self.hold)
@@ -260,9 +278,24 @@ def _raise(one: bool) -> tuple[TC, ...]:
     return tuple(tcs)
 
 
+def _radians(x: float) -> str:
+    """`pi/3`, `2pi/3`, `pi`: an angle as a fraction of pi when it is one (else radians)."""
+    for d in range(1, 13):
+        k = round(x / math.pi * d)
+        if k and abs(x - k * math.pi / d) < 1e-9:
+            return ("" if k == 1 else str(k)) + "pi" + ("" if d == 1 else f"/{d}")
+    return f"{x:.4g} rad"
+
+
 REACH = (
-    TC("TC1", "(A1 > T_ang1)_10f & Upward Movement > T_up2", UP, _reach_up, up="up2"),
-    TC("TC2", "(A4 > T_ang2)_10f", HELD, _reach_side),
+    TC("TC1", "(A1 > T_ang1)_10f & Upward Movement > T_up2", UP, _reach_up, up="up2",
+       reading=lambda th: f"(A1 > {_radians(th.reach_a1)})_{th.hold}f & Upward Movement > "
+                          "T_up2",
+       why="no angle exceeds T_ang1 = pi (docs/imitation_grader.md R7)"),
+    TC("TC2", "(A4 > T_ang2)_10f", HELD, _reach_side,
+       reading=lambda th: f"(A4 < {_radians(th.reach_a4)})_{th.hold}f",
+       why="no angle exceeds T_ang2 = pi, and A4 falls as the arm goes out "
+           "(docs/imitation_grader.md R8)"),
     TC("TC3", "(WES > T_ang3)_10f", HELD, _reach_straight),
 )
 
@@ -415,6 +448,53 @@ FEEDBACK: dict[str, dict[str, str]] = {
 }
 
 
+# ---------------------------------------------------------------- what can be graded
+
+
+def plausible(frames: Frames, th: Thresholds = Thresholds()) -> None:
+    """Refuse, with a `GradeError` naming what is wrong, a recording that would get a score
+    without meaning: joints not in metres (body segments whose size only fits millimetres
+    or centimetres), frames farther apart than a tracking pause (`th.gap`: every run would
+    break), or too short to hold a TC (`th.hold` frames) or fill the shortest window."""
+    n = len(frames)
+    joints = frames.joints
+    for what, a, b in (("upper arm", ELBOW, SHOULDER), ("forearm", WRIST, ELBOW)):
+        for side, offset in (("left", 0), ("right", 3)):
+            _body_size(frames, f"{side} {what}",
+                       np.linalg.norm(joints[:, offset + a] - joints[:, offset + b], axis=1))
+    _body_size(frames, "breadth of the shoulders",
+               np.linalg.norm(joints[:, 3 + SHOULDER] - joints[:, SHOULDER], axis=1))
+    dt = frame_period(frames, th)
+    if dt > th.gap:
+        unit = " (\"t\" looks like milliseconds)" if dt / 1000 <= th.gap else ""
+        raise GradeError(f"the frames are {dt:g} s apart (the median): \"t\" is seconds, "
+                         f"and a pause over {th.gap:g} s is lost tracking, so no run of frames "
+                         f"could hold a TC{unit}", frames.path)
+    seconds = n * dt
+    shortest = min(th.windows)
+    if n < th.hold or seconds < shortest - dt / 2:
+        length = "1 frame" if n == 1 else \
+            f"{n} frames ({seconds:.2f} s at {1 / dt:.3g} frames per second)"
+        raise GradeError(f"{length} is too short to grade: a TC holds for {th.hold} "
+                         f"consecutive frames, and the shortest window is {shortest:g} s",
+                         frames.path)
+
+
+def _body_size(frames: Frames, what: str, lengths: Float) -> None:
+    """Refuse joints whose `what` (an (n,) array of lengths) is no body's size in metres."""
+    median = float(np.median(lengths))
+    low, high = BODY
+    if low <= median <= high:
+        return
+    unit = next((name for name, scale in (("millimetres", 1000.0), ("centimetres", 100.0))
+                 if low <= median / scale <= high), None)
+    guess = f"; the joints look like {unit}" if unit else ""
+    raise GradeError(f"the {what} is {median:.4g} long (the median over {len(lengths)} "
+                     f"frame{'s' if len(lengths) != 1 else ''}), where a body's is {low:g} to "
+                     f"{high:g} m: the joints must be in metres, Kinect camera space{guess}",
+                     frames.path)
+
+
 # ---------------------------------------------------------------- grading
 
 
@@ -535,8 +615,9 @@ def window_grade(frames: Frames, gesture: str, th: Thresholds, dt: float) -> Gra
         run = min(int(x.run[0]) for x in e if x.run is not None) if e[0].run is not None else None
         move = min(float(x.move[0]) for x in e if x.move is not None) if (
             e[0].move is not None) else None
-        results.append(TcResult(tc.name, tc.relation, all(held[SIDES[h]] for h in hands),
-                                held, None if run is None else run * dt, move))
+        results.append(TcResult(tc.name, tc.evaluated(th), all(held[SIDES[h]] for h in hands),
+                                held, None if run is None else run * dt, move,
+                                None if tc.reading is None else f"{tc.relation}: {tc.why}"))
     pc_hands = {SIDES[h]: bool(pc_w[0, h]) for h in (0, 1)}
     pc = all(pc_hands[SIDES[h]] for h in hands)
     pc_frames = np.logical_or(pcs[0], pcs[1]) if hand == "both" else pcs[hands[0]]

@@ -2,7 +2,10 @@
 
 The rule-based PC/TC grader of Zheng et al. 2014 (§II.C, eqs. (1)-(6); how btsynth reads
 the paper's formulas: docs/imitation_grader.md) on Kinect skeleton frames: the joints
-smoothed by the Holt filter, every sliding window of 1-5 s, the best window's score.
+smoothed by the Holt filter, every sliding window of 1-5 s, the best window's score.  A
+recording that is not in metres and seconds, or too short to hold a TC, is refused
+(`grader.plausible`); the relations printed are the ones evaluated, with the paper's
+formula beside any that btsynth reads otherwise (reach-out's TC1 and TC2).
 """
 
 from __future__ import annotations
@@ -25,7 +28,9 @@ def register(commands: Commands) -> None:
                     "..., \"elbow_right\": ..., \"wrist_right\": ...}}, Kinect camera space, "
                     "metres) as a gesture with the PC/TC rules of Zheng et al. 2014, or "
                     "recognize which of the four it is (--gesture auto).  Prints the score, "
-                    "which PC and TCs held and for how long.")
+                    "which PC and TCs held and for how long, each TC as the relation "
+                    "evaluated.  Refuses a recording not in metres and seconds, or of fewer "
+                    "than 10 frames or under 1 s.")
     parser.add_argument("frames", type=Path, metavar="FRAMES")
     parser.add_argument("--gesture", choices=GESTURE_CHOICES, required=True,
                         help="the gesture to grade, or auto: the one graded correct, if any")
@@ -40,10 +45,12 @@ def register(commands: Commands) -> None:
 
 def grade(args: argparse.Namespace) -> int:
     from bt_runtime.mocks.imitation.grader import grade as grade_frames
+    from bt_runtime.mocks.imitation.grader import plausible
     from bt_runtime.mocks.imitation.holt import HoltParameters
     from bt_runtime.mocks.imitation.skeleton import read_frames
 
     frames = read_frames(read_text(args.frames), str(args.frames))
+    plausible(frames)
     result = grade_frames(frames, args.gesture, holt=None if args.no_filter else
                           HoltParameters())
     if args.json:

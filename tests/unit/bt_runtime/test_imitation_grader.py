@@ -13,7 +13,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bt_runtime.mocks.imitation import child as kid
-from bt_runtime.mocks.imitation.grader import GESTURES, Thresholds, grade, grade_one, scores
+from bt_runtime.mocks.imitation.grader import (
+    GESTURES,
+    GradeError,
+    Thresholds,
+    grade,
+    grade_one,
+    plausible,
+    scores,
+)
 from bt_runtime.mocks.imitation.holt import HoltParameters, smooth
 from bt_runtime.mocks.imitation.skeleton import Frames, FramesError, arm, read_frames
 
@@ -211,6 +219,60 @@ def test_reach_out() -> None:
     up += [RAISED] * 15
     g_up = grade(frames_of(up, up), "reach-out", holt=None)
     assert tcs(g_up) == [True, False, True] and g_up.score == pytest.approx(10 / 3)
+
+
+def test_reach_out_shows_the_relations_it_evaluates() -> None:
+    """As printed, TC1 and TC2 never hold (no angle exceeds pi): the grade says what it
+    evaluates (R7, R8) and keeps the paper's formula beside it."""
+    seq = [(LAP_U, LAP_F)] * 5 + ramp((LAP_U, LAP_F), SIDE_DOWN, 8) + ramp(SIDE_DOWN, OUT, 20)
+    g = grade(frames_of(seq + [OUT] * 15, seq + [OUT] * 15), "reach-out", holt=None)
+    assert [(tc.relation, tc.paper is not None) for tc in g.tc] == [
+        ("(A1 > pi/3)_10f & Upward Movement > T_up2", True), ("(A4 < pi/6)_10f", True),
+        ("(WES > T_ang3)_10f", False)]
+    assert g.tc[0].paper is not None and g.tc[0].paper.startswith("(A1 > T_ang1)_10f")
+    assert "in place of the paper's (A4 > T_ang2)_10f" in g.text()
+    wave = grade(frames_of(seq), "wave", holt=None)
+    assert all(tc.paper is None for tc in wave.tc)
+
+
+# ---------------------------------------------------------------- what can be graded
+
+
+def recording() -> Frames:
+    seq = [(LAP_U, LAP_F)] * 5 + ramp((LAP_U, LAP_F), SIDE_DOWN, 8) + ramp(SIDE_DOWN, OUT, 20)
+    return frames_of(seq + [OUT] * 15, seq + [OUT] * 15)
+
+
+def test_a_recording_in_metres_and_seconds_is_plausible() -> None:
+    plausible(recording())
+
+
+@pytest.mark.parametrize("scale, unit", [(1000.0, "millimetres"), (100.0, "centimetres"),
+                                         (0.001, None)])
+def test_joints_not_in_metres_are_refused(scale: float, unit: str | None) -> None:
+    f = recording()
+    with pytest.raises(GradeError) as error:
+        plausible(Frames(f.t, f.joints * scale))
+    assert error.value.message.startswith("the left upper arm is ")
+    assert "the joints must be in metres" in error.value.message
+    assert (f"look like {unit}" in error.value.message) is (unit is not None)
+
+
+def test_times_not_in_seconds_are_refused() -> None:
+    f = recording()
+    with pytest.raises(GradeError, match="looks like milliseconds"):
+        plausible(Frames(f.t * 1000, f.joints))
+
+
+@pytest.mark.parametrize("n, text", [(1, "1 frame is too short"),
+                                     (9, "9 frames (0.30 s at 30 frames per second)"),
+                                     (25, "25 frames (0.83 s")])
+def test_a_recording_too_short_to_hold_a_tc_is_refused(n: int, text: str) -> None:
+    f = recording()
+    with pytest.raises(GradeError) as error:
+        plausible(Frames(f.t[:n], f.joints[:n]))
+    assert error.value.message.startswith(text)
+    plausible(Frames(f.t[:30], f.joints[:30]))  # 1 s at 30 fps
 
 
 def test_reach_pc_needs_the_arm_low_on_its_own_side() -> None:
