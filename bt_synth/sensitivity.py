@@ -5,8 +5,8 @@ line and column, its value as written), `sensitivity` finds the interval of valu
 which **the policy stays optimal**: the solved policy π (`Solution.policy`, the one the
 tree is compiled from) keeps an optimal action in every state where it acts, with every
 other number fixed except the siblings of a probability (`Held` says which, and every
-printed interval says so).  Inside the interval the tree compiled now is still an optimal tree;
-at each end `Change` names the first state where π's action stops being optimal, its
+printed interval says so).  Inside the interval the tree compiled now is still an optimal
+tree; at each end `Change` names the first state where π's action stops being optimal, its
 action and the one that becomes better, and how many states change at that value.
 
 How a number moves (DESIGN.md §11): a branch probability θ scales the other explicit

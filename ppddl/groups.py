@@ -26,8 +26,21 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 from ppddl.ast import (
-    AtMostOnce, Atom, Conjunction, Constraint, ConstraintAnd, ConstraintForall, Delete,
-    Domain, Effect, InitElement, Probabilistic, Problem, Span, Typed, Variable,
+    AtMostOnce,
+    Atom,
+    Conjunction,
+    Constraint,
+    ConstraintAnd,
+    ConstraintForall,
+    Delete,
+    Domain,
+    Effect,
+    InitElement,
+    Probabilistic,
+    Problem,
+    Span,
+    Typed,
+    Variable,
 )
 
 GroundAtom = tuple[str, ...]  # (predicate, argument, …)

@@ -9,11 +9,13 @@ domain is never taken under another name.  A problem that names no domain takes 
 domain of its own file, else the one domain of the files given.
 
 A domain's problem.  Given a domain without a problem, a command that takes a model
-(`compile`, `solve`, `simulate --mock model`, `diff --domain`, `fit`, `sensitivity`, …)
+(`compile`, `solve`, `simulate model`, `diff --domain`, `fit`, `sensitivity`, …)
 uses the problem in the domain's file; else the problem in a file beside it (its folder)
 that names the domain (in a file without its own copy of the domain), if there is exactly
-one, and says so in a note; two or more are ambiguous, and the files are named.  Only a domain with no problem anywhere there is the
-model on its own, and only when it needs no objects or `:init` (`needs_problem`).
+one, and says so in a note; two or more are ambiguous, and the files are named.  Only a
+domain with no problem anywhere there is the model on its own, and only when it needs no
+objects or `:init` (`needs_problem`).  (`--semantics reference` pairs a DOMAIN and a
+PROBLEM given together as the reference does, whatever domain the problem names.)
 
 `model` (every command that takes a model) refuses every choice it would otherwise make
 silently: two definitions in the first place that has one, or a DOMAIN and a PROBLEM given
@@ -277,10 +279,10 @@ class Library:
                 domain = first.domains[0]
                 if domain.name == problem.domain:
                     return Resolved(domain, problem)
-                return Resolved(domain, problem, warnings=(
-                    f"{own.path}: the problem names domain {_name(problem)}; paired as "
-                    f"given with domain '{domain.name}' of {first.path}, as the reference "
-                    "does (--semantics reference)",))
+                paired = (f"{own.path}: the problem names domain {_name(problem)}; paired "
+                          f"as given with domain '{domain.name}' of {first.path}, as the "
+                          "reference does (--semantics reference)")
+                return Resolved(domain, problem, warnings=(paired,))
             return Resolved(self._domain_of(problem, own, first), problem)
         domains = files[0].domains
         if problem_path is not None:
@@ -330,16 +332,16 @@ class Library:
             _raise_parse_error(f)
         if found:
             problem, beside = found[0]
-            return Resolved(domain, problem, notes=(
-                f"{own.path}: the problem is '{problem.name}' from {beside.path}, the one "
-                "problem beside this domain that names it",))
+            note = (f"{own.path}: the problem is '{problem.name}' from {beside.path}, the "
+                    "one problem beside this domain that names it")
+            return Resolved(domain, problem, notes=(note,))
         reason = needs_problem(domain)
         if reason is not None:
             raise PPDDLError(f"domain '{domain.name}' has no problem here, and it needs one: "
                              f"{reason}; give DOMAIN PROBLEM", domain.span, own.path, own.text)
-        return Resolved(domain, None, notes=(
-            f"{own.path}: no problem: the model is domain '{domain.name}' over its "
-            "constants, with no :init and no goal",))
+        alone = (f"{own.path}: no problem: the model is domain '{domain.name}' over its "
+                 "constants, with no :init and no goal")
+        return Resolved(domain, None, notes=(alone,))
 
     def _problems_beside(self, domain: Domain, own: SourceFile
                          ) -> tuple[list[tuple[Problem, SourceFile]], list[SourceFile]]:

@@ -87,10 +87,10 @@ def test_an_init_with_one_member_per_group_passes() -> None:
 
 
 def test_an_init_that_breaks_one_group_names_the_atoms_and_the_group() -> None:
-    assert errors(PER_SKILL, "(streak talk c0) (streak sign c0) (streak talk c2)") == [
+    assert errors(PER_SKILL, "(streak talk c0) (streak sign c0) (streak talk c2)") == [(
         ":init makes two atoms of one functional group true, (streak talk c0) and "
         "(streak talk c2); the group is (at-most-once (streak talk c0) (streak talk c1) "
-        "(streak talk c2)) for ?s = talk, from line 7"]
+        "(streak talk c2)) for ?s = talk, from line 7")]
 
 
 def test_the_error_points_at_the_later_atom() -> None:
@@ -119,10 +119,10 @@ def test_a_probabilistic_init_breaks_a_group_when_two_members_can_hold_together(
 
 
 def test_groups_that_share_an_atom_are_an_error() -> None:
-    assert errors("(forall (?s - skill) (at-most-once (idle) (busy ?s)))", "") == [
+    assert errors("(forall (?s - skill) (at-most-once (idle) (busy ?s)))", "") == [(
         "(idle) is in two functional groups, (at-most-once (idle) (busy talk)) for "
         "?s = talk and (at-most-once (idle) (busy sign)) for ?s = sign: btsynth reads "
-        "each atom as a member of one group at most"]
+        "each atom as a member of one group at most")]
 
 
 def test_an_overlap_among_constants_is_the_domain_s_error_not_the_problem_s() -> None:

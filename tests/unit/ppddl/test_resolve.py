@@ -60,9 +60,9 @@ def checked(files: dict[str, str], *paths: str) -> list[str]:
 
 def test_a_domain_takes_the_one_problem_beside_it_and_says_so() -> None:
     files = {"a/lamp.pddl": LAMP, "a/night.pddl": NIGHT}
-    assert model(files, "a/lamp.pddl") == ("lamp", "night", (
+    assert model(files, "a/lamp.pddl") == ("lamp", "night", ((
         "a/lamp.pddl: the problem is 'night' from a/night.pddl, the one problem beside this "
-        "domain that names it",))
+        "domain that names it"),))
 
 
 def test_a_domain_with_two_problems_beside_it_is_ambiguous() -> None:
@@ -119,16 +119,16 @@ def test_two_definitions_beside_a_problem_are_refused_and_check_warns() -> None:
 
 def test_the_folder_searched_is_the_problem_s_own() -> None:
     files = {"a/lamp.pddl": LAMP, "a/night.pddl": NIGHT, "b/night.pddl": NIGHT}
-    assert checked(files, "a/night.pddl", "b/night.pddl") == [
+    assert checked(files, "a/night.pddl", "b/night.pddl") == [(
         "b/night.pddl: error: domain 'lamp' not found in this file, the files given or the "
-        "problem's folder"]
+        "problem's folder")]
 
 
 def test_the_reference_s_reading_pairs_domain_and_problem_as_given() -> None:
     files = {"a/fan.pddl": LAMP.replace("lamp", "fan"), "a/night.pddl": NIGHT}
     resolved = Library(Memory(files)).model("a/fan.pddl", "a/night.pddl", as_given=True)
     assert resolved.domain.name == "fan"
-    assert resolved.warnings == (
+    assert resolved.warnings == ((
         "a/night.pddl: the problem names domain 'lamp'; paired as given with domain 'fan' of "
-        "a/fan.pddl, as the reference does (--semantics reference)",)
+        "a/fan.pddl, as the reference does (--semantics reference)"),)
     assert "not found" in refused(files, "a/fan.pddl", "a/night.pddl")
