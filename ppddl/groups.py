@@ -190,7 +190,7 @@ def findings(domain: Domain, problem: Problem | None) -> list[Finding]:
     group true: each once, located where it is written."""
     groups = functional_groups(domain, problem)
     result = _overlaps(groups, domain, problem)
-    if problem is not None:
+    if problem is not None and groups:
         result.extend(_init_conflicts(groups, domain, problem))
     return result
 
