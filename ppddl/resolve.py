@@ -326,7 +326,7 @@ class Library:
             files = list(dict.fromkeys([f.path for _, f in found] + [f.path for f in broken]))
             raise PPDDLError(f"domain '{domain.name}' has no problem in its file, and "
                              f"{len(found) + len(broken)} problems beside it name it "
-                             f"({', '.join(files)}); give DOMAIN PROBLEM to choose",
+                             f"({_listed(files)}); give DOMAIN PROBLEM to choose",
                              domain.span, own.path, own.text)
         for f in broken:  # the problem meant, with the error that stops its parse
             _raise_parse_error(f)
@@ -381,11 +381,18 @@ def _name(problem: Problem) -> str:
 def _ambiguous(problem: Problem, where: str, files: list[str]) -> str:
     if problem.domain is None:
         return f"this problem names no domain, and several are defined {where} " \
-               f"({', '.join(files)})"
+               f"({_listed(files)})"
     if len(files) == 1:
         return f"domain '{problem.domain}' is defined twice {where}"
     return (f"domain '{problem.domain}' is defined in {len(files)} files {where} "
-            f"({', '.join(files)})")
+            f"({_listed(files)})")
+
+
+def _listed(files: list[str], shown: int = 3) -> str:
+    """`a, b, c`, or the first `shown` and how many more."""
+    more = len(files) - shown
+    return ", ".join(files[:shown]) + (f" and {more} more" if more > 1 else
+                                       f", {files[-1]}" if more == 1 else "")
 
 
 def _raise_parse_error(f: SourceFile) -> None:

@@ -132,3 +132,10 @@ def test_the_reference_s_reading_pairs_domain_and_problem_as_given() -> None:
         "a/night.pddl: the problem names domain 'lamp'; paired as given with domain 'fan' of "
         "a/fan.pddl, as the reference does (--semantics reference)"),)
     assert "not found" in refused(files, "a/fan.pddl", "a/night.pddl")
+
+
+def test_a_long_list_of_files_is_cut_short() -> None:
+    files = {"a/lamp.pddl": LAMP, **{f"a/p{k}.pddl": NIGHT for k in range(5)}}
+    assert refused(files, "a/lamp.pddl") == (
+        "domain 'lamp' has no problem in its file, and 5 problems beside it name it "
+        "(a/p0.pddl, a/p1.pddl, a/p2.pddl and 2 more); give DOMAIN PROBLEM to choose")
