@@ -26,8 +26,8 @@ from typing import Any
 import numpy as np
 
 from bt_runtime.mocks.imitation import child as kid
-from bt_runtime.mocks.imitation.grader import GESTURES
-from bt_runtime.mocks.imitation.pilot import run_pilot
+from bt_runtime.mocks.imitation.grader import GESTURES, NOT_RECOGNIZED
+from bt_runtime.mocks.imitation.pilot import LABELS, PilotResult, run_pilot
 from bt_runtime.mocks.imitation.world import ImitationWorld, draw_child
 from bt_runtime.spec import Tree
 from bt_runtime.world import simulate
@@ -65,11 +65,12 @@ def _mean_sd(values: list[float]) -> tuple[float, float]:
 
 
 def run_study(tree: Tree, seed: int, *, config: kid.Config | None = None, asd: int = 5,
-              td: int = 5, pilot: bool = True, hz: float = 10.0,
+              td: int = 5, pilots: int = 10, hz: float = 10.0,
               progress: Progress = no_progress, sources: dict[str, str] | None = None
               ) -> Study:
     """Run the design over `asd` + `td` simulated children with `tree` as the robot, then
-    the grader's pilot; `progress` hears of each child and each pilot participant done
+    `pilots` runs of the grader's pilot (0: none), each with participants of its own;
+    `progress` hears of each child and each pilot participant done
     (`bt_study.design.Progress`); `sources` (where the tree came from) goes into the
     results."""
     config = kid.load_config() if config is None else config
@@ -78,7 +79,7 @@ def run_study(tree: Tree, seed: int, *, config: kid.Config | None = None, asd: i
     rng = np.random.default_rng(seed)
     children = []
     participants = int(config.pilot["adults"]) + int(config.pilot["children"])
-    total = asd + td + (participants if pilot else 0)
+    total = asd + td + participants * pilots
     progress(0, total, "child 1")
     for number, profile in enumerate(["asd"] * asd + ["td"] * td):
         child = draw_child(config, profile, rng)
@@ -114,11 +115,33 @@ def run_study(tree: Tree, seed: int, *, config: kid.Config | None = None, asd: i
                                             for k, d in PAPER.items()}}
     if sources:
         results["sources"] = dict(sources)
-    if pilot:
-        done = asd + td
-        results["pilot"] = run_pilot(config, rng, progress=lambda k, n, label: progress(
-            done + k, total, f"pilot {label}")).as_json()
+    if pilots:
+        runs = []
+        for k, stream in enumerate(rng.spawn(pilots)):
+            done = asd + td + k * participants
+            runs.append(run_pilot(config, stream, progress=lambda i, n, label: progress(
+                done + i, total, f"pilot {k + 1} {label}")))
+        results["pilot"] = pilot_summary(runs)
     return Study(results, report(results), figure(results))
+
+
+def pilot_summary(runs: list[PilotResult]) -> dict[str, Any]:
+    """The pilots together: each one's rates, their range, the summed confusion tables."""
+    def spread(values: list[float]) -> dict[str, float]:
+        return {"mean": round(float(np.mean(values)), 6), "min": round(min(values), 6),
+                "max": round(max(values), 6)}
+
+    first = runs[0]
+    return {"pilots": len(runs), "participants": first.participants,
+            "recordings": first.recordings, "negative_recordings": first.negative_recordings,
+            "recognition": spread([r.recognition for r in runs]),
+            "false_positive": spread([r.false_positive for r in runs]),
+            "per_pilot": [{"recognition": round(r.recognition, 6),
+                           "false_positive": round(r.false_positive, 6),
+                           "failures": len(r.failures)} for r in runs],
+            "labels": list(LABELS), "movements": list(kid.OTHER_MOVEMENTS),
+            "confusion": np.sum([r.confusion for r in runs], axis=0).tolist(),
+            "negatives": np.sum([r.negatives for r in runs], axis=0).tolist()}
 
 
 def _summary(children: list[dict[str, Any]]) -> dict[str, Any]:
@@ -201,18 +224,36 @@ def report(results: dict[str, Any]) -> str:
               f"outside NAO's joint ranges: {outside}."]
     pilot = results.get("pilot")
     if isinstance(pilot, dict):
-        from bt_runtime.mocks.imitation.pilot import LABELS
-        lines += ["", "## Grader validation pilot (§II.C)", "",
-                  f"{pilot['participants']} participants (the paper: 7 adults and 3 TD "
-                  f"children, each gesture 10 times), posture shifted before every "
-                  f"recording: {pilot['recordings']} recordings, accuracy "
-                  f"**{100 * float(pilot['accuracy']):.2f} %** (paper: > 98 %).", "",
-                  "| performed \\ recognized | " + " | ".join(LABELS) + " |",
-                  "|---" * (len(LABELS) + 1) + "|"]
-        for label, row in zip(LABELS, pilot["confusion"]):
-            lines.append(f"| {label} | " + " | ".join(str(c) for c in row) + " |")
+        rec, fp = pilot["recognition"], pilot["false_positive"]
+        lines += ["", "## Grader validation pilot (§II.C), with negatives", "",
+                  f"Synthetic recordings (`btsynth study nao-imitation`): {pilot['pilots']} "
+                  f"pilots of {pilot['participants']} simulated participants each (the paper: "
+                  f"7 adults and 3 TD children, each gesture 10 times), posture shifted "
+                  f"before every recording; per pilot {pilot['recordings']} gestures and "
+                  f"{pilot['negative_recordings']} everyday movements that are none of them "
+                  f"(the paper has no negatives).  Recognition **{_pc(rec['mean'])}** "
+                  f"({_pc(rec['min'])}–{_pc(rec['max'])} over the pilots; the paper: > 98 %, "
+                  f"on people); false positives **{_pc(fp['mean'])}** "
+                  f"({_pc(fp['min'])}–{_pc(fp['max'])}).  The recordings come from the "
+                  "kinematic child, which knows nothing of the grader's thresholds; they are "
+                  "not recordings of people.", "",
+                  "Gestures (every pilot together):", "",
+                  "| performed \\ recognized | " + " | ".join(pilot["labels"]) + " |",
+                  "|---" * (len(pilot["labels"]) + 1) + "|"]
+        for label, row in zip(pilot["labels"], pilot["confusion"]):
+            if label != NOT_RECOGNIZED:
+                lines.append(f"| {label} | " + " | ".join(str(c) for c in row) + " |")
+        lines += ["", "Movements that are none of the gestures (every pilot together):", "",
+                  "| performed \\ recognized | " + " | ".join(pilot["labels"]) + " |",
+                  "|---" * (len(pilot["labels"]) + 1) + "|"]
+        for movement, row in zip(pilot["movements"], pilot["negatives"]):
+            lines.append(f"| {movement} | " + " | ".join(str(c) for c in row) + " |")
     lines += ["", "![scores per trial](figure.svg)", ""]
     return "\n".join(lines)
+
+
+def _pc(x: float) -> str:
+    return f"{100 * x:.1f} %"
 
 
 def figure(results: dict[str, Any], format: str = "svg") -> bytes:

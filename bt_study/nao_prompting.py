@@ -135,9 +135,30 @@ def summarize(children: list[dict[str, Any]]) -> dict[str, Any]:
         key = f"{c['first_mode']}/{c['first_screen']}"
         counts[key] = counts.get(key, 0) + 1
     return {"modes": per_mode, "profile_accuracy": accuracy,
+            "per_press": per_press(children),
             "completed": sum(1 for c in children if c["completed"]),
             "conditions": dict(sorted(counts.items())),
             "mean_duration_s": _mean([c["duration_s"] for c in children])}
+
+
+RELATIVE = ("below_2", "below_1", "at", "above")
+"""A press's level l against the child's true level f: l <= f-2, f-1, f, l >= f+1."""
+
+
+def per_press(children: list[dict[str, Any]]) -> dict[str, Any]:
+    """Presses and the share that got a hit, by the press's level against the child's true
+    level (as the world's `[child.response]` is written), over every mode."""
+    tally = {k: [0, 0] for k in RELATIVE}
+    for c in children:
+        for t in c["trials"]:
+            f = c["true_profile"][t["task"]]
+            for p in t["presses"]:
+                d = p["level"] - f
+                key = RELATIVE[min(3, max(0, d + 2))]
+                tally[key][0] += 1
+                tally[key][1] += p["outcome"] == "hit"
+    return {k: {"presses": n, "hit_rate": hits / n if n else None}
+            for k, (n, hits) in tally.items()}
 
 
 def _measures(trials: list[dict[str, Any]]) -> dict[str, Any]:
@@ -244,6 +265,20 @@ def report(results: dict[str, Any]) -> str:
                       f"the level the child responded to and rises one level after two "
                       f"misses (the least explicit press that works, §2.5); Explore draws "
                       f"every press uniformly."]
+    response = s["world"]["child"]["response"]
+    press = summary["per_press"]
+    lines += ["", "## The child is not the robot's model", "",
+              "The compiled tree plans with the hit chances of domains/nao_prompting.ppddl "
+              "(by the press's level l against the child's level f); the simulated child "
+              "answers with its own, `[child.response]` of the world file, which differ "
+              "from them.  Per press, over every mode (a hit also needs the gaze shift "
+              "before the 3.5 s timeout and the Wizard's click):", "",
+              "| l against f | the child's chance | presses | hit rate |", "|---|---|---|---|"]
+    for key, label in zip(RELATIVE, ("l ≤ f−2", "l = f−1", "l = f", "l ≥ f+1")):
+        lines.append(f"| {label} | {response[key]:.2f} | {press[key]['presses']} | "
+                     f"{_fmt(press[key]['hit_rate'], '.0%')} |")
+    lines += ["", "Synthetic data (`btsynth study nao-prompting`): simulated children and a "
+              "simulated Wizard, not the paper's 11 children."]
     lines += ["", "![Per mode and task: hit rate, presses to a hit, mean press level; "
               "estimated against true levels](figure.svg)"]
     return "\n".join(lines) + "\n"

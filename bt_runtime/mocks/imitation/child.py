@@ -220,14 +220,11 @@ VARIANTS: dict[str, tuple[str, ...]] = {
     "raise-two": ("correct", "one-hand", "bent", "half", "none"),
     "reach-out": ("correct", "one-arm", "bent", "forward", "none"),
 }
-EXPECTED: dict[str, dict[str, float]] = {
-    "wave": {"correct": 10.0, "raise-hold": 5.0, "small-wave": 5.0, "two-hands": 10 / 3,
-             "low-wave": 10 / 6, "none": 0.0},
-    "raise-one": {"correct": 10.0, "two-hands": 6.0, "bent": 4.0, "half": 2.0, "none": 0.0},
-    "raise-two": {"correct": 10.0, "one-hand": 5.0, "bent": 5.0, "half": 2.5, "none": 0.0},
-    "reach-out": {"correct": 10.0, "one-arm": 5.0, "bent": 10 / 3, "forward": 10 / 3,
-                  "none": 0.0},
-}
+# Movements that are none of the four gestures, as people make them between trials and in
+# front of a camera: the negatives of the grader's pilot (a false positive is one of them
+# recognized as a gesture).  Poses from everyday movement, not from the grader's thresholds.
+OTHER_MOVEMENTS = ("fidget", "clap", "scratch-head", "cross-arms", "point", "hand-to-mouth",
+                   "stretch")
 
 
 def _u(rng: np.random.Generator, span: Any) -> float:
@@ -284,7 +281,9 @@ def perform(config: Config, body: Body, gesture: str, variant: str,
     reach_bent = _jitter((direction(math.pi / 2, math.pi / 2 - 0.1),
                           direction(math.pi / 2 + 0.3, -0.6)), sd / 3, rng)
     forward = _jitter((direction(math.pi / 2, 0.12), direction(math.pi / 2, 0.1)), sd / 3, rng)
-    amplitude = _u(rng, m["wave_amplitude"])
+    # A wave's width scales with the arm that makes it: the range is an adult's.
+    adult = float(config.body["forearm"]) * config.stature(18.0)
+    amplitude = _u(rng, m["wave_amplitude"]) * body.forearm / adult
     still = _still(rest)
     one, other = still, still
     if variant == "none":
@@ -320,6 +319,56 @@ def perform(config: Config, body: Body, gesture: str, variant: str,
     left, right = (other, one) if right_hand else (one, other)
     duration = max(left.times[-1], right.times[-1])
     return Performance(gesture, variant, left, right, duration)
+
+
+def perform_other(config: Config, body: Body, movement: str,
+                  rng: np.random.Generator) -> Performance:
+    """Key poses of a movement that is none of the gestures (`OTHER_MOVEMENTS`)."""
+    if movement not in OTHER_MOVEMENTS:
+        raise WorldError(f"unknown movement {movement!r} (one of {', '.join(OTHER_MOVEMENTS)})")
+    m = config.movement
+    sd = float(m["pose_sd"])
+    rise, lower, hold = _u(rng, m["rise_time"]), _u(rng, m["lower_time"]), _u(rng, m["hold_time"])
+    rest = _jitter(REST, sd / 2, rng)
+    still = _still(rest)
+
+    def held(pose: Pose) -> Track:
+        p = _jitter(pose, sd / 2, rng)
+        return Track((0.0, rise, rise + hold, rise + hold + lower), (rest, p, p, rest))
+
+    one, other = still, still
+    if movement == "fidget":  # small shifts of both hands around the lap
+        times, poses = [0.0], [rest]
+        for _ in range(int(rng.integers(2, 5))):
+            times.append(times[-1] + _u(rng, m["wave_stroke"]) * 2)
+            poses.append(_jitter(REST, sd * 2, rng))
+        one = Track(tuple(times), tuple(poses))
+        other = Track(tuple(times), tuple(_jitter(p, sd, rng) for p in poses))
+    elif movement == "clap":  # both hands meet in front of the chest, a few times
+        apart = (direction(0.9, 0.35), direction(1.45, -0.4))
+        together = (direction(0.9, 0.2), direction(1.5, -1.2))
+        times, poses = [0.0, rise], [rest, apart]
+        for k in range(int(rng.integers(3, 7))):
+            times.append(times[-1] + _u(rng, m["wave_stroke"]))
+            poses.append(together if k % 2 == 0 else apart)
+        times.append(times[-1] + lower)
+        poses.append(rest)
+        one = Track(tuple(times), tuple(poses))
+        other = Track(tuple(times), tuple(_jitter(p, sd / 3, rng) for p in poses))
+    elif movement == "scratch-head":  # one hand up to the side of the head
+        one = held((direction(2.0, 1.1), direction(2.6, -2.4)))
+    elif movement == "cross-arms":  # forearms folded across the belly
+        one = held((direction(0.35, 0.15), direction(1.55, -1.45)))
+        other = held((direction(0.35, 0.15), direction(1.5, -1.35)))
+    elif movement == "point":  # one arm toward something ahead, a little up
+        one = held((direction(1.75, 0.15), direction(1.8, 0.1)))
+    elif movement == "hand-to-mouth":  # elbow down, hand up to the face
+        one = held((direction(0.45, 0.2), direction(2.4, -0.55)))
+    else:  # stretch: both arms up and back, elbows bent, the hardest look-alike
+        one = held((direction(2.5, 0.9), direction(2.9, 0.4)))
+        other = held((direction(2.5, 0.9), direction(2.9, 0.4)))
+    left, right = (other, one) if body.right_handed else (one, other)
+    return Performance("other", movement, left, right, max(left.times[-1], right.times[-1]))
 
 
 def rest_performance() -> Performance:

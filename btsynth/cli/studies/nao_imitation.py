@@ -4,8 +4,8 @@
 design (../shared/papers/nao_imitation.txt, §III): per child two robot sub-sessions of two
 gestures each, all four gestures in random order, each gesture's trials (Trial1, Trial2A,
 Trial2B) as the trial-flow tree decides, in the kinematic imitation world; then the
-grader's validation pilot of §II.C (10 people x 4 gestures x 10; `--no-pilot` leaves it
-out).  The tree is compiled from domains/nao_imitation.ppddl (`--domain`) through
+grader's validation pilot of §II.C (10 people x 4 gestures x 10, and everyday movements
+that are none of them), `--pilots` times (default 10; 0 leaves it out).  The tree is compiled from domains/nao_imitation.ppddl (`--domain`) through
 `bt_synth.pipeline` when the study runs; `--tree FILE` runs a given one instead.  Writes
 DIR/results.json, DIR/figure.svg, DIR/figure.png and DIR/report.md.
 """
@@ -40,8 +40,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="simulated children with ASD (default 5, as the paper)")
     parser.add_argument("--td", type=count, default=5, metavar="N",
                         help="simulated typically developing children (default 5)")
-    parser.add_argument("--no-pilot", action="store_true",
-                        help="leave out the grader's validation pilot (§II.C)")
+    parser.add_argument("--pilots", type=count, default=10, metavar="K",
+                        help="runs of the grader's validation pilot (§II.C), each with "
+                             "participants of its own, with negatives (default 10; 0: none)")
     parser.add_argument("--tree", type=Path, metavar="FILE",
                         help="run this trial-flow tree (.xml or .tree) instead of compiling "
                              "one")
@@ -71,7 +72,7 @@ def study(args: argparse.Namespace) -> int:
     meter = Meter()
     try:
         result = run_study(tree, args.seed, config=config, asd=args.asd, td=args.td,
-                           pilot=not args.no_pilot, progress=meter.progress,
+                           pilots=args.pilots, progress=meter.progress,
                            sources={"tree": source, "world": "bt_runtime/mocks/imitation/"
                                     "world.toml" if args.world is None else shown(args.world)})
     finally:
@@ -85,7 +86,11 @@ def study(args: argparse.Namespace) -> int:
               f"correctly in some trial")
     pilot = result.results.get("pilot")
     if isinstance(pilot, dict):
-        print(f"grader pilot: {pilot['recordings']} recordings, accuracy "
-              f"{100 * float(pilot['accuracy']):.2f} % (paper: > 98 %)")
+        rec, fp = pilot["recognition"], pilot["false_positive"]
+        print(f"grader pilot (synthetic recordings), {pilot['pilots']} pilots: recognition "
+              f"{100 * rec['mean']:.1f} % ({100 * rec['min']:.1f}-{100 * rec['max']:.1f} %; "
+              f"paper: > 98 % on people), false positives {100 * fp['mean']:.1f} % "
+              f"({100 * fp['min']:.1f}-{100 * fp['max']:.1f} %) of "
+              f"{pilot['negative_recordings']} other movements per pilot")
     print(f"wrote {', '.join(str(out / name) for name in files)}")
     return 0

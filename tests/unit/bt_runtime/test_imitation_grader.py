@@ -34,6 +34,17 @@ UP = np.array([0.0, 1.0, 0.0])
 FORWARD = np.array([0.0, 0.0, -1.0])
 LAP_U, LAP_F = kid.REST
 
+# What the paper's grader gives each variant the kinematic child performs (docs/
+# imitation_grader.md, "partial scores"): the test's own data, apart from the generator.
+EXPECTED: dict[str, dict[str, float]] = {
+    "wave": {"correct": 10.0, "raise-hold": 5.0, "small-wave": 5.0, "two-hands": 10 / 3,
+             "low-wave": 10 / 6, "none": 0.0},
+    "raise-one": {"correct": 10.0, "two-hands": 6.0, "bent": 4.0, "half": 2.0, "none": 0.0},
+    "raise-two": {"correct": 10.0, "one-hand": 5.0, "bent": 5.0, "half": 2.5, "none": 0.0},
+    "reach-out": {"correct": 10.0, "one-arm": 5.0, "bent": 10 / 3, "forward": 10 / 3,
+                  "none": 0.0},
+}
+
 
 def unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v)
@@ -330,7 +341,7 @@ def test_partial_performances_get_the_formula_scores(gesture: str, age: float) -
             frames = kid.render(QUIET, body, kid.home_posture(QUIET), p, 0.5, 0.0,
                                 p.duration + 1.5, rng)
             g = grade(frames, gesture)
-            assert g.score == pytest.approx(kid.EXPECTED[gesture][variant]), (variant, g.text())
+            assert g.score == pytest.approx(EXPECTED[gesture][variant]), (variant, g.text())
 
 
 def test_auto_recognizes_each_correct_gesture() -> None:
