@@ -2,9 +2,13 @@
 
 A tree is immutable: `Node`s with a `tag` (the BT.CPP node type for control nodes and
 decorators, the model ID for leaves), a `kind` ("Action", "Condition", "Control",
-"Decorator", "SubTree"), a `name` (for synthesized leaves, the PPDDL form of the atom or
-action they stand for) and children.  This module imports nothing of btsynth's planning
-side: it reads any BT.CPP v4 tree, hand-written and Groot2-saved ones included.
+"Decorator", "SubTree", or "Leaf" for a leaf whose kind the file does not say), a `name`
+(for synthesized leaves, the PPDDL form of the atom or action they stand for), their
+other XML attributes (ports, and the `_skipIf`-style pre- and post-conditions) in order,
+and children.  A tree read from XML keeps the rest of its file (`Document`: the root's
+attributes, `<include>`s, the `<TreeNodesModel>` as written), so that writing it back
+loses nothing but comments and layout.  This module imports nothing of btsynth's
+planning side: it reads any BT.CPP v4 tree, hand-written and Groot2-saved ones included.
 """
 
 from __future__ import annotations
@@ -29,10 +33,18 @@ CONTROLS = frozenset({
 })
 DECORATORS = frozenset({
     "Inverter", "ForceSuccess", "ForceFailure", "Repeat", "RetryUntilSuccessful",
-    "KeepRunningUntilFailure", "Delay", "Timeout", "RunOnce", "Precondition",
+    "KeepRunningUntilFailure", "Delay", "Timeout", "RunOnce", "Precondition", "LoopInt",
+    "LoopDouble", "LoopString", "LoopBool", "SkipUnlessUpdated", "WaitValueUpdate",
 })
 BUILTIN_LEAVES = {"AlwaysSuccess": "Action", "AlwaysFailure": "Action", "Sleep": "Action",
-                  "SetBlackboard": "Action", "ScriptCondition": "Condition", "Script": "Action"}
+                  "SetBlackboard": "Action", "UnsetBlackboard": "Action", "Script": "Action",
+                  "ScriptCondition": "Condition", "WasEntryUpdated": "Action"}
+"""BT.CPP 4.8's built-in leaves (its factory registers them) and their kinds."""
+KINDS = ("Action", "Condition", "Control", "Decorator", "SubTree")
+LEAF = "Leaf"  # the kind of a leaf neither the file nor BT.CPP's built-ins say
+PRE_CONDITIONS = ("_failureIf", "_successIf", "_skipIf", "_while")
+POST_CONDITIONS = ("_onHalted", "_onFailure", "_onSuccess", "_post")
+"""The pre- and post-condition attributes, in the order BT.CPP evaluates them."""
 _ALIASES = {"Selector": "Fallback", "Not": "Inverter"}  # v3 and common spellings
 MAX_DEPTH = 200  # nesting levels read; real trees stay far below, and recursion is safe
 BOM = "\ufeff"  # a byte-order mark, which Windows editors put at the start of a file
@@ -53,39 +65,42 @@ class TreeError(BtsynthError):
 
 
 class Status(Enum):
-    """What a node returns when ticked: BT.CPP's NodeStatus (SKIPPED aside)."""
+    """What a node returns when ticked: BT.CPP's NodeStatus."""
 
     IDLE = "IDLE"
     RUNNING = "RUNNING"
     SUCCESS = "SUCCESS"
     FAILURE = "FAILURE"
+    SKIPPED = "SKIPPED"  # a pre-condition skipped the node (it stays IDLE)
 
     def __str__(self) -> str:
         return self.value
 
     @property
     def code(self) -> int:
-        """BT.CPP's number for this status (IDLE 0, RUNNING 1, SUCCESS 2, FAILURE 3): how
-        arrays of statuses (`select_all`) store it."""
+        """BT.CPP's number for this status (IDLE 0, RUNNING 1, SUCCESS 2, FAILURE 3,
+        SKIPPED 4): how arrays of statuses (`select_all`) store it."""
         return _CODES[self]
 
 
 IDLE, RUNNING, SUCCESS, FAILURE = Status.IDLE, Status.RUNNING, Status.SUCCESS, Status.FAILURE
-_CODES = {IDLE: 0, RUNNING: 1, SUCCESS: 2, FAILURE: 3}
+SKIPPED = Status.SKIPPED
+_CODES = {IDLE: 0, RUNNING: 1, SUCCESS: 2, FAILURE: 3, SKIPPED: 4}
 
 
 @dataclass(frozen=True, slots=True)
 class Node:
     tag: str
-    kind: str  # Action | Condition | Control | Decorator | SubTree
+    kind: str  # Action | Condition | Control | Decorator | SubTree | Leaf (kind not said)
     name: str = ""
     children: tuple[Node, ...] = ()
     attributes: tuple[tuple[str, str], ...] = ()  # other XML attributes (ports), in order
     line: int | None = field(default=None, compare=False)
+    form: str = field(default="", compare=False)  # "Action" when written <Action ID="…"/>
 
     @property
     def is_leaf(self) -> bool:
-        return self.kind in ("Action", "Condition")
+        return self.kind in ("Action", "Condition", LEAF)
 
     def walk(self) -> Iterator[Node]:
         """This node and its descendants, depth first, in tick order."""
@@ -98,15 +113,62 @@ class Node:
         """What a person reads on this node: its name, else its tag."""
         return self.name or self.tag
 
+    @property
+    def ports(self) -> tuple[tuple[str, str], ...]:
+        """The attributes that are ports: all but the pre- and post-conditions and
+        `_autoremap` (BT.CPP's port names start with a letter)."""
+        return tuple((k, v) for k, v in self.attributes if k[:1].isalpha())
+
+
+@dataclass(frozen=True, slots=True)
+class Element:
+    """An XML element kept as written: the `<TreeNodesModel>`, an `<include>`, anything
+    else a file holds beside its trees."""
+
+    tag: str
+    attributes: tuple[tuple[str, str], ...] = ()
+    children: tuple[Element, ...] = ()
+    text: str = ""
+    line: int | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True, slots=True)
+class Port:
+    """A port a `<TreeNodesModel>` declares for a node type."""
+
+    direction: str  # input | output | inout
+    name: str
+    type: str = ""
+    default: str | None = None
+    description: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class Document:
+    """What a BT.CPP file holds beside its trees' nodes, so that writing it back loses
+    nothing: the root's attributes, each `<BehaviorTree>`'s attributes (its `ID` only when
+    the file wrote one), and the root's children in order (a tree by its index, any other
+    element as an `Element`)."""
+
+    attributes: tuple[tuple[str, str], ...]
+    trees: tuple[tuple[tuple[str, str], ...], ...]
+    parts: tuple[int | Element, ...]
+
 
 @dataclass(frozen=True, slots=True)
 class Tree:
-    """A BT.CPP document: its behavior trees by ID, which one runs, and the leaf models."""
+    """A BT.CPP document: its behavior trees by ID, which one runs, and the leaf models.
+
+    `models` are the leaves' (model ID, kind): declared in the file's TreeNodesModel, a
+    built-in's, or "Leaf" where nothing says; `guessed` lists those last (a world's
+    registration or a model decides their kind, as BT.CPP's factory does).  `document` is
+    the file's rest when the tree was read; equality ignores it."""
 
     trees: tuple[tuple[str, Node], ...]
     main: str
-    models: tuple[tuple[str, str], ...] = ()  # (model ID, "Action" | "Condition")
-    guessed: tuple[str, ...] = ()  # model IDs whose kind the file did not say (read as Action)
+    models: tuple[tuple[str, str], ...] = ()  # (model ID, "Action" | "Condition" | "Leaf")
+    guessed: tuple[str, ...] = ()  # model IDs whose kind the file did not say (kind "Leaf")
+    document: Document | None = field(default=None, compare=False)
 
     @property
     def root(self) -> Node:
@@ -120,6 +182,29 @@ class Tree:
             result[key] = result.get(key, 0) + 1
             result["total"] += 1
         return result
+
+    def model(self, ident: str) -> Element | None:
+        """The `<TreeNodesModel>` entry of a node type, as written (None: not declared)."""
+        for part in self.document.parts if self.document else ():
+            if isinstance(part, Element) and part.tag == "TreeNodesModel":
+                for entry in part.children:
+                    if dict(entry.attributes).get("ID") == ident:
+                        return entry
+        return None
+
+    def ports(self, ident: str) -> tuple[Port, ...] | None:
+        """The ports the `<TreeNodesModel>` declares for a node type (None: no entry)."""
+        entry = self.model(ident)
+        if entry is None:
+            return None
+        found = []
+        for port in entry.children:
+            if port.tag in ("input_port", "output_port", "inout_port"):
+                attributes = dict(port.attributes)
+                found.append(Port(port.tag.removesuffix("_port"), attributes.get("name", ""),
+                                  attributes.get("type", ""), attributes.get("default"),
+                                  attributes.get("description", port.text)))
+        return tuple(found)
 
 
 def leaf(kind: str, model_id: str, name: str) -> Node:
@@ -152,14 +237,32 @@ def model_id(text: str, taken: dict[str, str] | None = None) -> str:
 
 
 def to_xml(tree: Tree) -> str:
-    """Serialize as BT.CPP v4 XML: compact tags, a TreeNodesModel, two-space indents."""
-    root = ET.Element("root", {"BTCPP_format": "4", "main_tree_to_execute": tree.main})
-    for tree_id, node in tree.trees:
-        element = ET.SubElement(root, "BehaviorTree", {"ID": tree_id})
-        element.append(_element(node))
-    models = ET.SubElement(root, "TreeNodesModel")
-    for ident, kind in sorted(tree.models):
-        ET.SubElement(models, kind, {"ID": ident})
+    """Serialize as BT.CPP v4 XML, two-space indents.  A tree read from a file is written
+    as the file was (its root's attributes, includes and TreeNodesModel, in their order);
+    a tree made in code gets compact tags and a TreeNodesModel declaring every leaf."""
+    if tree.document is None:
+        root = ET.Element("root", {"BTCPP_format": "4", "main_tree_to_execute": tree.main})
+        for tree_id, node in tree.trees:
+            ET.SubElement(root, "BehaviorTree", {"ID": tree_id}).append(_element(node))
+        models = ET.SubElement(root, "TreeNodesModel")
+        for ident, kind in sorted(tree.models):
+            if kind != LEAF:  # a kind nothing said is not declared
+                ET.SubElement(models, kind, {"ID": ident})
+    else:
+        document = tree.document
+        attributes = dict(document.attributes)
+        if "main_tree_to_execute" in attributes:
+            attributes["main_tree_to_execute"] = tree.main
+        root = ET.Element("root", attributes)
+        for part in document.parts:
+            if isinstance(part, Element):
+                root.append(_raw(part))
+                continue
+            ident, node = tree.trees[part]
+            written = dict(document.trees[part]) if part < len(document.trees) else {"ID": ""}
+            if "ID" in written:
+                written["ID"] = ident
+            ET.SubElement(root, "BehaviorTree", written).append(_element(node))
     ET.indent(root, space="  ")
     body = ET.tostring(root, encoding="unicode", short_empty_elements=True)
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + body + "\n"
@@ -169,17 +272,32 @@ def _element(node: Node) -> ET.Element:
     attributes = {"name": node.name} if node.name else {}
     if node.kind == "SubTree":
         attributes = {"ID": node.name or node.tag}
+    elif node.form:
+        attributes = {"ID": node.tag, **attributes}
     attributes.update(dict(node.attributes))
-    element = ET.Element("SubTree" if node.kind == "SubTree" else node.tag, attributes)
+    tag = "SubTree" if node.kind == "SubTree" else node.form or node.tag
+    element = ET.Element(tag, attributes)
     for child in node.children:
         element.append(_element(child))
     return element
 
 
+def _raw(part: Element) -> ET.Element:
+    element = ET.Element(part.tag, dict(part.attributes))
+    element.text = part.text or None
+    for child in part.children:
+        element.append(_raw(child))
+    return element
+
+
 def from_xml(text: str, path: str = "<xml>") -> Tree:
-    """Read a BT.CPP v3/v4 XML file (Groot2's included); unknown attributes are kept."""
+    """Read a BT.CPP v3/v4 XML file (Groot2's included); every attribute is kept.
+
+    The file is read as BT.CPP's XML parser does (text before the root element is
+    ignored); what BT.CPP would refuse to run (a decorator without its child, a port its
+    node does not have) is read all the same, and refused by the engine."""
     try:
-        document = _parse(text.removeprefix(BOM))
+        document = _parse(_skip_leading_text(text.removeprefix(BOM)))
     except _TooDeep as deep:
         raise _too_deep(path, deep.line) from None
     except expat.ExpatError as error:
@@ -187,33 +305,56 @@ def from_xml(text: str, path: str = "<xml>") -> Tree:
                         error.lineno) from None
     if document.tag != "root":
         raise TreeError(f"the document element is <{document.tag}>, not <root>", path,
-                        _line(document))
-    models: dict[str, str] = {}
+                        document.line)
+    declared: dict[str, str] = {}
+    for block in document.children:
+        if block.tag == "TreeNodesModel":
+            for model in block.children:
+                ident = dict(model.attributes).get("ID")
+                if model.tag in KINDS and ident:
+                    declared[ident] = model.tag
     guessed: set[str] = set()
-    for block in document.iter("TreeNodesModel"):
-        for model in block:
-            if model.tag in ("Action", "Condition") and "ID" in model.attrib:
-                models[model.attrib["ID"]] = model.tag
     trees: list[tuple[str, Node]] = []
-    for element in document.findall("BehaviorTree"):
-        ident = element.attrib.get("ID") or f"Tree{len(trees) + 1}"
-        children = list(element)
-        if len(children) != 1:
+    written: list[tuple[tuple[str, str], ...]] = []
+    parts: list[int | Element] = []
+    for element in document.children:
+        if element.tag != "BehaviorTree":
+            parts.append(element)
+            continue
+        attributes = dict(element.attributes)
+        ident = attributes.get("ID") or f"BehaviorTree_{len(trees)}"
+        if len(element.children) != 1:
             raise TreeError(f"BehaviorTree '{ident}' must have exactly one root node, not "
-                            f"{len(children)}", path, _line(element))
-        trees.append((ident, _node(children[0], models, path, guessed)))
+                            f"{len(element.children)}", path, element.line)
+        parts.append(len(trees))
+        written.append(element.attributes)
+        trees.append((ident, _node(element.children[0], declared, path, guessed)))
     if not trees:
-        raise TreeError("no <BehaviorTree> in this file", path, _line(document))
-    main = document.attrib.get("main_tree_to_execute") or document.attrib.get("main_tree")
+        raise TreeError("no <BehaviorTree> in this file", path, document.line)
     ids = [i for i, _ in trees]
+    if len(set(ids)) != len(ids):
+        twice = next(i for i in ids if ids.count(i) > 1)
+        raise TreeError(f"two BehaviorTrees have the ID '{twice}'", path, document.line)
+    root_attributes = dict(document.attributes)
+    main = root_attributes.get("main_tree_to_execute") or root_attributes.get("main_tree")
     if main is None:
         main = ids[0] if len(ids) == 1 else _unreferenced(trees) or ids[0]
     elif main not in ids:
         raise TreeError(f"main_tree_to_execute names '{main}', but the trees are "
-                        f"{', '.join(ids)}", path, _line(document))
+                        f"{', '.join(ids)}", path, document.line)
     used = {(n.tag, n.kind) for _, t in trees for n in t.walk() if n.is_leaf}
-    return Tree(tuple(trees), main, tuple(sorted(set(models.items()) | used)),
-                tuple(sorted(guessed)))
+    models = {(i, k) for i, k in declared.items() if k in ("Action", "Condition")} | used
+    return Tree(tuple(trees), main, tuple(sorted(models)), tuple(sorted(guessed)),
+                Document(document.attributes, tuple(written), tuple(parts)))
+
+
+def _skip_leading_text(text: str) -> str:
+    """BT.CPP's parser (tinyxml2) ignores text before the root element; expat refuses it.
+    Blank it out, keeping the line numbers."""
+    start = text.find("<")
+    if start <= 0 or not text[:start].strip():
+        return text
+    return re.sub(r"[^\n]", " ", text[:start]) + text[start:]
 
 
 def _unreferenced(trees: list[tuple[str, Node]]) -> str | None:
@@ -223,58 +364,62 @@ def _unreferenced(trees: list[tuple[str, Node]]) -> str | None:
     return roots[0] if len(roots) == 1 else None
 
 
-def _node(element: ET.Element, models: dict[str, str], path: str, guessed: set[str]) -> Node:
+def _node(element: Element, declared: dict[str, str], path: str, guessed: set[str]) -> Node:
     tag = _ALIASES.get(element.tag, element.tag)
-    attributes = {k: v for k, v in element.attrib.items() if not k.startswith("_")}
-    children = tuple(_node(c, models, path, guessed) for c in element)
-    line = _line(element)
+    attributes = dict(element.attributes)
+    children = tuple(_node(c, declared, path, guessed) for c in element.children)
+    line, form = element.line, ""
     if tag in ("Action", "Condition", "Control", "Decorator") and "ID" in attributes:
-        kind, tag = tag, attributes.pop("ID")  # the explicit v3 form <Action ID="…"/>
-        if kind in ("Control", "Decorator"):
+        form, tag = tag, attributes.pop("ID")  # the explicit v3 form <Action ID="…"/>
+        kind = form
+        if form in ("Control", "Decorator") and tag in DECORATORS | CONTROLS:
             kind = "Decorator" if tag in DECORATORS else "Control"
     elif tag == "SubTree":
         ident = attributes.pop("ID", "")
-        return Node("SubTree", "SubTree", ident, (), tuple(attributes.items()), line)
+        return Node("SubTree", "SubTree", ident, children, tuple(attributes.items()), line)
     elif tag in CONTROLS:
         kind = "Control"
     elif tag in DECORATORS:
         kind = "Decorator"
-    elif tag in models:
-        kind = models[tag]
+    elif tag in declared and declared[tag] != "SubTree":
+        kind = declared[tag]
     elif tag in BUILTIN_LEAVES:
         kind = BUILTIN_LEAVES[tag]
     elif children:
-        kind = "Control"
+        kind = "Control"  # a custom node with children: its kind matters to no reader
     else:
-        kind = "Action"  # what BT.CPP needs to be told; a model may say otherwise
+        kind = LEAF  # what BT.CPP's factory, or a world, must say
         guessed.add(tag)
     name = attributes.pop("name", "")
     if kind in ("Action", "Condition") and children:
         raise TreeError(f"leaf '{tag}' has children", path, line)
-    if kind == "Decorator" and len(children) != 1:
-        raise TreeError(f"decorator {tag} must have exactly one child, not {len(children)}",
-                        path, line)
-    return Node(tag, kind, name, children, tuple(attributes.items()), line)
+    return Node(tag, kind, name, children, tuple(attributes.items()), line, form)
 
 
-def _parse(text: str) -> ET.Element:
-    """Parse XML with expat, recording each element's line in a `_line` attribute."""
+def _parse(text: str) -> Element:
+    """Parse XML with expat into `Element`s with their lines (comments dropped)."""
     parser = expat.ParserCreate()
-    stack: list[ET.Element] = []
-    roots: list[ET.Element] = []
+    stack: list[tuple[str, list[tuple[str, str]], list[Element], list[str], int]] = []
+    roots: list[Element] = []
 
     def start(tag: str, attributes: dict[str, str]) -> None:
         if len(stack) > MAX_DEPTH:
             raise _TooDeep(parser.CurrentLineNumber)
-        element = ET.Element(tag, {**attributes, "_line": str(parser.CurrentLineNumber)})
-        (stack[-1].append(element) if stack else roots.append(element))
-        stack.append(element)
+        stack.append((tag, list(attributes.items()), [], [], parser.CurrentLineNumber))
 
     def end(tag: str) -> None:
-        stack.pop()
+        name, attributes, children, text, line = stack.pop()
+        element = Element(name, tuple(attributes), tuple(children), "".join(text).strip(),
+                          line)
+        (stack[-1][2] if stack else roots).append(element)
+
+    def data(text: str) -> None:
+        if stack:
+            stack[-1][3].append(text)
 
     parser.StartElementHandler = start
     parser.EndElementHandler = end
+    parser.CharacterDataHandler = data
     parser.Parse(text, True)
     return roots[0]
 
@@ -288,46 +433,110 @@ def _too_deep(path: str, line: int) -> TreeError:
     return TreeError(f"the tree nests more than {MAX_DEPTH} levels deep here", path, line)
 
 
-def _line(element: ET.Element) -> int | None:
-    value = element.attrib.get("_line")
-    return int(value) if value else None
-
-
 # ---------------------------------------------------------------- the reference's .tree
 
 
 def to_tree_text(tree: Tree) -> str:
     """The reference's tab-indented format: `?` fallback, `->` sequence, `(c)` condition,
-    `[a]` action, `<!>` not, `|| N` parallel."""
+    `[a]` action, `<!>` not, `|| N` parallel.
+
+    A leaf is written by its name (a PPDDL form loses its parentheses inside `[a]`), so
+    that reading it back gives the same name and model ID; where it would not (a model ID
+    that is not the one derived from the name, a leaf without a name), the line carries
+    `ID="…"` and `name="…"` after the leaf, and a tree not called `MainTree` a first line
+    `# BehaviorTree ID="…"`.  What `.tree` cannot hold at all — a port, a pre- or
+    post-condition, another node type, a leaf of unknown kind — is refused with its line."""
     lines: list[str] = []
+    taken: dict[str, str] = {}
+    if tree.main != "MainTree":
+        lines.append(f'# BehaviorTree ID="{_quote(tree.main)}"')
+
+    def refuse(node: Node, what: str) -> TreeError:
+        return TreeError(f"the .tree format cannot hold {what} of {node.tag}"
+                         f"{f' ({node.name})' if node.name else ''}: convert to .xml instead",
+                         line=node.line)
 
     def emit(node: Node, depth: int) -> None:
         indent = "\t" * depth
-        if node.kind == "Condition":
-            label = node.name if node.name.startswith("(") else f"({node.label})"
-            lines.append(indent + label)
-        elif node.kind == "Action":
-            label = node.name[1:-1] if node.name.startswith("(") else node.label
-            lines.append(f"{indent}[{label}]")
-        else:
-            symbol = {"Fallback": "?", "Sequence": "->", "Inverter": "<!>"}.get(node.tag)
-            if node.tag == "Parallel":
-                symbol = f"|| {dict(node.attributes).get('success_count', '1')}"
-            if symbol is None:
-                raise TreeError(f"the .tree format has no {node.tag} node")
-            lines.append(indent + symbol)
-            for child in node.children:
-                emit(child, depth + 1)
+        extra = [(k, v) for k, v in node.attributes
+                 if not (node.tag == "Parallel" and k in ("success_count", "failure_count"))]
+        if extra:
+            what = "port" if extra[0][0][:1].isalpha() else "attribute"
+            raise refuse(node, f'the {what} {extra[0][0]}="{extra[0][1]}"')
+        if node.is_leaf:
+            if node.kind == LEAF:
+                raise refuse(node, "a leaf of unknown kind (declare it in a TreeNodesModel)")
+            lines.append(indent + _leaf_text(node, taken))
+            return
+        symbol = {"Fallback": "?", "Sequence": "->", "Inverter": "<!>"}.get(node.tag)
+        if node.tag == "Parallel":
+            ports = dict(node.attributes)
+            if ports.get("failure_count", "1") != "1":
+                raise refuse(node, f'the port failure_count="{ports["failure_count"]}"')
+            symbol = f"|| {ports.get('success_count', '1')}"
+        if symbol is None or node.kind not in ("Control", "Decorator") or node.name:
+            what = f'the name "{node.name}"' if symbol and node.name else f"a {node.tag} node"
+            raise refuse(node, what)
+        lines.append(indent + symbol)
+        for child in node.children:
+            emit(child, depth + 1)
 
     emit(tree.root, 0)
     return "\n".join(lines) + "\n"
 
 
+def _leaf_text(node: Node, taken: dict[str, str]) -> str:
+    """A leaf's `.tree` line: `(c)` or `[a]`, and ID / name where reading would differ
+    (`taken` as `from_tree_text` fills it, so that clashing IDs are numbered alike)."""
+    name = node.name
+    inner = name[1:-1] if _is_form(name) else name
+    opening, closing = ("(", ")") if node.kind == "Condition" else ("[", "]")
+    notes = []
+    if _leaf_name(inner) != name or not inner or "]" in inner or ")" in inner:
+        inner = inner or node.tag
+        notes.append(f'name="{_quote(name)}"')
+    key = name or inner
+    if model_id(key, dict(taken)) != node.tag:
+        notes.append(f'ID="{_quote(node.tag)}"')
+    taken[node.tag] = key
+    return " ".join([f"{opening}{inner}{closing}"] + notes)
+
+
+def _is_form(name: str) -> bool:
+    return len(name) >= 2 and name[0] == "(" and name[-1] == ")"
+
+
+def _leaf_name(inner: str) -> str:
+    """The name a `.tree` leaf `(inner)` or `[inner]` stands for: the PPDDL form."""
+    return f"({inner})"
+
+
+def _quote(text: str) -> str:
+    return text.replace("\\", "\\\\").replace('"', '\\"')
+
+
+_NOTE = re.compile(r'\s+(ID|name)="((?:[^"\\]|\\.)*)"')
+_HEADER = re.compile(r'#\s*BehaviorTree\s+ID="((?:[^"\\]|\\.)*)"\s*$')
+
+
+def _unquote(text: str) -> str:
+    return re.sub(r"\\(.)", r"\1", text)
+
+
 def from_tree_text(text: str, path: str = "<tree>") -> Tree:
-    """Read the reference's `.tree` format; a leaf's text is its name, its ID derived."""
+    """Read the reference's `.tree` format; a leaf `(c)` or `[a]` is named by the PPDDL
+    form `(c)` or `(a)` and gets the model ID derived from it, unless the line says
+    `ID="…"` or `name="…"`; `# …` lines are comments, `# BehaviorTree ID="…"` names
+    the tree (else `MainTree`)."""
     entries: list[tuple[int, str, int]] = []
+    main = "MainTree"
     for number, raw in enumerate(text.removeprefix(BOM).split("\n"), 1):
         if not raw.strip():
+            continue
+        if raw.strip().startswith("#"):
+            header = _HEADER.match(raw.strip())
+            if header is not None and not entries:
+                main = _unquote(header.group(1))
             continue
         depth = len(raw) - len(raw.lstrip("\t"))
         if depth > MAX_DEPTH:
@@ -344,20 +553,22 @@ def from_tree_text(text: str, path: str = "<tree>") -> Tree:
         if level != depth:
             raise TreeError(f"expected indentation {depth}, found {level}", path, number)
         position += 1
-        if token.startswith("(") and token.endswith(")"):
-            name = token if " " in token else token[1:-1]
-            return Node(model_id(name, taken), "Condition", name, line=number)
-        if token.startswith("[") and token.endswith("]"):
-            inner = token[1:-1]
-            name = f"({inner})" if " " in inner else inner
-            return Node(model_id(name, taken), "Action", name, line=number)
-        if token == "?":
+        notes = {k: _unquote(v) for k, v in _NOTE.findall(token)}
+        bare = _NOTE.sub("", token).strip()
+        for kind, opening, closing in (("Condition", "(", ")"), ("Action", "[", "]")):
+            if len(bare) >= 2 and bare.startswith(opening) and bare.endswith(closing):
+                name = notes.get("name", _leaf_name(bare[1:-1]))
+                key = name or bare[1:-1]
+                ident = notes["ID"] if "ID" in notes else model_id(key, taken)
+                taken[ident] = key
+                return Node(ident, kind, name, line=number)
+        if bare == "?":
             tag = "Fallback"
-        elif token == "->":
+        elif bare == "->":
             tag = "Sequence"
-        elif token == "<!>":
+        elif bare == "<!>":
             tag = "Inverter"
-        elif token.startswith("||"):
+        elif bare.startswith("||"):
             tag = "Parallel"
         else:
             raise TreeError(f"unknown node '{token}' (expected ?, ->, <!>, || N, (c) or [a])",
@@ -367,7 +578,7 @@ def from_tree_text(text: str, path: str = "<tree>") -> Tree:
             children.append(parse(depth + 1))
         attributes: tuple[tuple[str, str], ...] = ()
         if tag == "Parallel":
-            count = token[2:].strip() or "1"
+            count = bare[2:].strip() or "1"
             attributes = (("success_count", count), ("failure_count", "1"))
         if tag == "Inverter" and len(children) != 1:
             raise TreeError(f"<!> must have exactly one child, not {len(children)}", path,
@@ -381,7 +592,7 @@ def from_tree_text(text: str, path: str = "<tree>") -> Tree:
     if position != len(entries):
         raise TreeError("a second root node", path, entries[position][2])
     used = {(n.tag, n.kind) for n in root.walk() if n.is_leaf}
-    return Tree((("MainTree", root),), "MainTree", tuple(sorted(used)))
+    return Tree(((main, root),), main, tuple(sorted(used)))
 
 
 def rename(tree: Tree, main: str) -> Tree:

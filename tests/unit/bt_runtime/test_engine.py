@@ -211,15 +211,23 @@ def test_sleep_succeeds_after_its_time_and_at_once_for_zero() -> None:
     assert calls(ctrl("Sequence", sleep(0), act("a")), {"a": [S]}, 1)[0] == (S, ["a.tick"])
 
 
-def test_timer_ports_must_be_non_negative_milliseconds() -> None:
+def test_timer_ports_are_checked_as_btcpp_checks_them() -> None:
+    """A literal that is not an `unsigned int`, or a port the node lacks, is refused at
+    load; a missing or unwritten duration when the node first needs it (BT.CPP's
+    messages)."""
     registry = Registry().action("A", lambda leaf: SUCCESS)
     for node, message in [
-            (ctrl("Timeout", act("a")), 'Timeout needs msec="N"'),
-            (ctrl("Delay", act("a"), msec=3), 'Delay needs delay_msec="N"'),
-            (ctrl("Timeout", act("a"), msec=-1), "a duration cannot be negative"),
-            (Node("Sleep", "Action", "", (), (("msec", "{t}"),)), "is not an integer")]:
+            (ctrl("Delay", act("a"), msec=3), r"a port with name \[msec\] is found in the XML"),
+            (ctrl("Timeout", act("a"), msec=-1),
+             'The port with name "msec" and value "-1" can not be converted to unsigned int')]:
         with pytest.raises(LoadError, match=message):
             Engine(Tree((("T", node),), "T"), registry)
+    for node, message in [
+            (ctrl("Timeout", act("a")), r"Missing parameter \[msec\] in TimeoutNode"),
+            (Node("Sleep", "Action", "", (), (("msec", "{t}"),)),
+             r"Missing parameter \[msec\] in SleepNode")]:
+        with pytest.raises(TickError, match=message):
+            Engine(Tree((("T", node),), "T"), registry).tick()
 
 
 def test_halting_reaches_running_descendants_in_tick_order() -> None:
@@ -273,22 +281,21 @@ def test_an_unregistered_leaf_is_a_load_error_with_its_id_and_line() -> None:
                                 "registered: bind it to a callable")
 
 
-def test_unsupported_nodes_and_bad_ports_are_load_errors() -> None:
-    with pytest.raises(LoadError, match="Switch2 is not supported"):
-        Engine(Tree((("T", ctrl("Switch2", act("a"))),), "T"),
-               Registry().action("A", lambda leaf: SUCCESS))
-    with pytest.raises(LoadError, match="IfThenElse needs 2 or 3 children, not 1"):
-        Engine(Tree((("T", ctrl("IfThenElse", act("a"))),), "T"),
-               Registry().action("A", lambda leaf: SUCCESS))
-    with pytest.raises(LoadError, match="can never be reached"):
-        Engine(Tree((("T", ctrl("Parallel", act("a"), success_count=2)),), "T"),
-               Registry().action("A", lambda leaf: SUCCESS))
-    with pytest.raises(LoadError, match="is not an integer"):
-        Engine(Tree((("T", Node("Repeat", "Decorator", "", (act("a"),),
-                                (("num_cycles", "{n}"),))),), "T"),
-               Registry().action("A", lambda leaf: SUCCESS))
+def test_unknown_nodes_and_bad_ports_are_load_errors_and_thresholds_tick_errors() -> None:
+    registry = Registry().action("A", lambda leaf: SUCCESS)
+    with pytest.raises(LoadError, match="Switch7 is not a registered node"):
+        Engine(Tree((("T", ctrl("Switch7", act("a"))),), "T"), registry)
+    with pytest.raises(LoadError, match="The node 'Inverter' must have exactly 1 child"):
+        Engine(Tree((("T", ctrl("Inverter", act("a"), act("b"))),), "T"), registry)
     with pytest.raises(LoadError, match="is a Condition, but it is bound to an action"):
         Engine(Tree((("T", cond("c")),), "T"), Registry().action("C", lambda leaf: SUCCESS))
+    for node, message in [
+            (ctrl("IfThenElse", act("a")), "IfThenElseNode must have either 2 or 3 children"),
+            (ctrl("Parallel", act("a"), success_count=2), "Can never succeed"),
+            (Node("Repeat", "Decorator", "", (act("a"),), (("num_cycles", "{n}"),)),
+             r"Missing parameter \[num_cycles\] in RepeatNode")]:
+        with pytest.raises(TickError, match=message):  # BT.CPP finds these when ticking
+            Engine(Tree((("T", node),), "T"), registry).tick()
 
 
 def test_a_synchronous_action_must_not_return_running() -> None:
@@ -305,7 +312,7 @@ def test_a_condition_returning_nothing_is_an_error() -> None:
 
 
 def test_status_names_are_btcpp_s() -> None:
-    assert [str(s) for s in Status] == ["IDLE", "RUNNING", "SUCCESS", "FAILURE"]
+    assert [str(s) for s in Status] == ["IDLE", "RUNNING", "SUCCESS", "FAILURE", "SKIPPED"]
     assert FAILURE is Status("FAILURE")
 
 

@@ -34,9 +34,11 @@ def test_xml_round_trip_and_layout() -> None:
 
 def test_tree_text_round_trip() -> None:
     text = to_tree_text(TREE)
-    assert text == ("?\n\t->\n\t\t(infant-activity moving-toward)\n\t\t<!>\n\t\t\t(raining)\n"
+    assert text == ('# BehaviorTree ID="Main"\n'
+                    "?\n\t->\n\t\t(infant-activity moving-toward)\n\t\t<!>\n\t\t\t(raining)\n"
                     "\t\t[keep-away-bubbles]\n\t[follow-sounds]\n")
     again = from_tree_text(text)
+    assert again == TREE  # names (PPDDL forms), model IDs and the tree's ID
     assert to_tree_text(again) == text
     assert again.counts() == TREE.counts() == {
         "total": 7, "Fallback": 1, "Sequence": 1, "Inverter": 1, "Condition": 2, "Action": 2}
@@ -83,9 +85,11 @@ def test_groot_style_files_are_read() -> None:
     assert tree.main == "Top"  # the tree no SubTree refers to
     sub = dict(tree.trees)["Sub"]
     wave, near = sub.children
-    assert (wave.tag, wave.kind, wave.attributes) == ("Wave", "Action", (("port", "1"),))
+    assert (wave.tag, wave.kind, wave.ports) == ("Wave", "Action", (("port", "1"),))
+    assert wave.attributes == (("port", "1"), ("_uid", "3"))  # kept, and written back
     assert (near.tag, near.kind) == ("IsNear", "Condition")
-    assert tree.root.children[0] == Node("SubTree", "SubTree", "Sub", line=13)
+    assert tree.root.children[0] == Node("SubTree", "SubTree", "Sub",
+                                         attributes=(("_autoremap", "true"),))
 
 
 @pytest.mark.parametrize("text, message", [
@@ -94,8 +98,6 @@ def test_groot_style_files_are_read() -> None:
     ("<root/>", "x.xml:1: error: no <BehaviorTree> in this file"),
     ("<root main_tree_to_execute='b'><BehaviorTree ID='a'><A/></BehaviorTree></root>",
      "x.xml:1: error: main_tree_to_execute names 'b', but the trees are a"),
-    ("<root><BehaviorTree ID='a'>\n<Inverter><A/><B/></Inverter></BehaviorTree></root>",
-     "x.xml:2: error: decorator Inverter must have exactly one child, not 2"),
     ("<tree/>", "x.xml:1: error: the document element is <tree>, not <root>"),
 ])
 def test_xml_errors_are_located(text: str, message: str) -> None:

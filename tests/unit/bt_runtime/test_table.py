@@ -129,11 +129,12 @@ def test_a_misspelt_predicate_is_warned_about(tmp_path: Path,
 
 @pytest.mark.parametrize("tree_text, states_text, message", [
     (TREE.replace("<Fallback>", "<Switch2>").replace("</Fallback>", "</Switch2>"),
-     "(a)\n1\n", "t.xml:3: error: Switch2 is not supported by this runtime"),
+     "(a)\n1\n", "t.xml:3: error: Switch2 'Switch2': Wrong number of children in SwitchNode"),
     (TREE, '{"true_atoms": "(a)"}\n', 's.txt:1: error: "true_atoms" in this line must be'),
     (TREE.replace('<Follow name="(follow)"/>', "<Parallel success_count=\"3\"><Follow/>"
                   "</Parallel>"), "(a)\n1\n",
-     't.xml:8: error: Parallel success_count="3" with 1 children'),
+     "t.xml:8: error: Parallel 'Parallel': Number of children is less than threshold. Can "
+     "never succeed."),
 ])
 def test_simulate_errors_exit_1_with_a_location(tree_text: str, states_text: str,
                                                 message: str, tmp_path: Path,
@@ -143,7 +144,7 @@ def test_simulate_errors_exit_1_with_a_location(tree_text: str, states_text: str
     write(tmp_path, "t.xml", tree_text)
     write(tmp_path, "s.txt", states_text)
     assert cli.main(["simulate", "t.xml", "--mock", "table", "--states", "s.txt"]) == 1
-    assert capsys.readouterr().err.startswith(message)
+    assert message in capsys.readouterr().err
 
 
 def test_simulate_needs_states(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
