@@ -339,12 +339,21 @@ class TypeInfo:
         return self.type not in (ANY_TYPE, ANY)
 
     def converter(self) -> Callable[[str], Any] | None:
-        """How a string becomes a value of this type (BT.CPP's string converter)."""
-        if not self.strongly_typed:
+        """How a string becomes a value of this type (BT.CPP's string converter): none for
+        "any type"; one that always fails for `BT::Any`, as BT.CPP's has no
+        `convertFromString<Any>`."""
+        if self.type == ANY_TYPE:
             return None
+        if self.type == ANY:
+            return _no_converter
         known = self.type in INTEGERS or self.type in (DOUBLE, STRING, STATUS) or \
             self.type.startswith("SharedQueue<")
         return (lambda text: parse(text, self.type)) if known else None
+
+
+def _no_converter(text: str) -> Any:
+    raise Conversion("You didn't implement the template specialization of convertFromString "
+                     "for this type: BT::Any")
 
 
 @dataclass(slots=True)

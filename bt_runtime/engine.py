@@ -31,7 +31,6 @@ from bt_runtime.nodes import (
     LEAVES,
     Decorator,
     Node,
-    PortSpec,
     SubTree,
     blackboard_key,
     remapped_key,
@@ -43,6 +42,7 @@ from bt_runtime.nodes import Condition as Condition
 from bt_runtime.nodes import Event as Event
 from bt_runtime.nodes import Leaf as Leaf
 from bt_runtime.nodes import LoadError as LoadError
+from bt_runtime.nodes import PortSpec as PortSpec
 from bt_runtime.nodes import StatefulAction as StatefulAction
 from bt_runtime.nodes import StatefulLeaf as StatefulLeaf
 from bt_runtime.nodes import TickError as TickError
@@ -73,18 +73,21 @@ class Registry:
     bindings: dict[str, Binding] = field(default_factory=dict)
     enums: dict[str, int] = field(default_factory=dict)
 
-    def condition(self, model_id: str, check: Callable[[Leaf], bool | Status]) -> Registry:
-        self.bindings[model_id] = Condition(check)
+    def condition(self, model_id: str, check: Callable[[Leaf], bool | Status], *,
+                  ports: tuple[PortSpec, ...] | None = None) -> Registry:
+        self.bindings[model_id] = Condition(check, ports)
         return self
 
-    def action(self, model_id: str, tick: Callable[[Leaf], Status]) -> Registry:
-        self.bindings[model_id] = Action(tick)
+    def action(self, model_id: str, tick: Callable[[Leaf], Status], *,
+               ports: tuple[PortSpec, ...] | None = None) -> Registry:
+        self.bindings[model_id] = Action(tick, ports)
         return self
 
     def stateful_action(self, model_id: str, on_start: Callable[[Leaf], Status],
                         on_running: Callable[[Leaf], Status],
-                        on_halted: Callable[[Leaf], None] | None = None) -> Registry:
-        self.bindings[model_id] = StatefulAction(on_start, on_running, on_halted)
+                        on_halted: Callable[[Leaf], None] | None = None, *,
+                        ports: tuple[PortSpec, ...] | None = None) -> Registry:
+        self.bindings[model_id] = StatefulAction(on_start, on_running, on_halted, ports)
         return self
 
     def enum(self, name: str, value: int) -> Registry:
@@ -250,10 +253,11 @@ class Engine:
             raise self._error(spec, f"leaf '{spec.tag}' is {declared}, but it is bound to "
                               f"{bound}")
         leaf = LEAVES[type(binding)](spec, uid, depth, self, [], board, binding)
-        declared_ports = self._tree.ports(spec.tag)
-        leaf.manifest = None if declared_ports is None else {
-            p.name: PortSpec(p.name, p.direction, _TYPES.get(p.type, ANY_TYPE), p.default)
-            for p in declared_ports}
+        model = self._tree.ports(spec.tag)
+        provided = binding.ports if model is None else tuple(
+            PortSpec(p.name, p.direction, _TYPES.get(p.type, ANY_TYPE), p.default)
+            for p in model)
+        leaf.manifest = None if provided is None else {p.name: p for p in provided}
         return leaf
 
     def _configure(self, node: Node, spec: Spec) -> None:

@@ -1044,11 +1044,17 @@ class Delay(Decorator):
 # ---------------------------------------------------------------- leaves
 
 
+# A leaf's `ports` are what it provides, as BT.CPP's `providedPorts()` (None: any port,
+# for a leaf registered without saying); a file's TreeNodesModel, where it declares the
+# leaf, says instead.
+
+
 @dataclass(frozen=True, slots=True)
 class Condition:
     """`check(leaf)` returns a bool or SUCCESS / FAILURE."""
 
     check: Callable[[Leaf], bool | Status]
+    ports: tuple[PortSpec, ...] | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -1056,6 +1062,7 @@ class Action:
     """A synchronous action: `tick(leaf)` returns SUCCESS or FAILURE, never RUNNING."""
 
     tick: Callable[[Leaf], Status]
+    ports: tuple[PortSpec, ...] | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -1066,6 +1073,7 @@ class StatefulAction:
     on_start: Callable[[Leaf], Status]
     on_running: Callable[[Leaf], Status]
     on_halted: Callable[[Leaf], None] | None = None
+    ports: tuple[PortSpec, ...] | None = None
 
 
 Binding = Condition | Action | StatefulAction

@@ -297,7 +297,7 @@ def from_xml(text: str, path: str = "<xml>") -> Tree:
     ignored); what BT.CPP would refuse to run (a decorator without its child, a port its
     node does not have) is read all the same, and refused by the engine."""
     try:
-        document = _parse(_skip_leading_text(text.removeprefix(BOM)))
+        document = _parse(_tolerate(_skip_leading_text(text.removeprefix(BOM))))
     except _TooDeep as deep:
         raise _too_deep(path, deep.line) from None
     except expat.ExpatError as error:
@@ -355,6 +355,54 @@ def _skip_leading_text(text: str) -> str:
     if start <= 0 or not text[:start].strip():
         return text
     return re.sub(r"[^\n]", " ", text[:start]) + text[start:]
+
+
+_ENTITY = re.compile(r"&(?:amp|lt|gt|quot|apos|#[0-9]+|#x[0-9a-fA-F]+);")
+
+
+def _tolerate(text: str) -> str:
+    """What tinyxml2 (BT.CPP's parser) reads and expat refuses, made well-formed: a bare
+    `&` (`a && b` in a script) is a literal `&`, and so is an unknown entity; a `<` inside
+    an attribute value (`x < 3`) is a literal `<`.  Well-formed XML is unchanged."""
+    out: list[str] = []
+    at, n = 0, len(text)
+    quote = ""  # inside a tag's quoted value: its quote character
+    in_tag = False
+    while at < n:
+        char = text[at]
+        if char == "&":
+            entity = _ENTITY.match(text, at)
+            out.append(entity.group() if entity else "&amp;")
+            at = entity.end() if entity else at + 1
+            continue
+        if quote:
+            if char == quote:
+                quote = ""
+            out.append("&lt;" if char == "<" else char)
+        elif in_tag:
+            if char in "\"'":
+                quote = char
+            elif char == ">":
+                in_tag = False
+            out.append(char)
+        elif char == "<":
+            for opening, closing in (("<!--", "-->"), ("<![CDATA[", "]]>"), ("<?", "?>"),
+                                     ("<!", ">")):
+                if text.startswith(opening, at):
+                    end = text.find(closing, at + len(opening))
+                    end = n if end < 0 else end + len(closing)
+                    out.append(text[at:end])
+                    at = end
+                    break
+            else:
+                in_tag = True
+                out.append(char)
+                at += 1
+            continue
+        else:
+            out.append(char)
+        at += 1
+    return "".join(out)
 
 
 def _unreferenced(trees: list[tuple[str, Node]]) -> str | None:
