@@ -484,19 +484,19 @@ def _too_deep(path: str, line: int) -> TreeError:
 # ---------------------------------------------------------------- the reference's .tree
 
 
-def to_tree_text(tree: Tree) -> str:
+def to_tree_text(tree: Tree, *, with_id: bool = False) -> str:
     """The reference's tab-indented format: `?` fallback, `->` sequence, `(c)` condition,
     `[a]` action, `<!>` not, `|| N` parallel.
 
     A leaf is written by its name (a PPDDL form loses its parentheses inside `[a]`), so
     that reading it back gives the same name and model ID; where it would not (a model ID
     that is not the one derived from the name, a leaf without a name), the line carries
-    `ID="…"` and `name="…"` after the leaf, and a tree not called `MainTree` a first line
-    `# BehaviorTree ID="…"`.  What `.tree` cannot hold at all — a port, a pre- or
+    `ID="…"` and `name="…"` after the leaf; `with_id` writes a tree not called
+    `MainTree` with a first line `# BehaviorTree ID="…"`, so that its ID comes back too.  What `.tree` cannot hold at all — a port, a pre- or
     post-condition, another node type, a leaf of unknown kind — is refused with its line."""
     lines: list[str] = []
     taken: dict[str, str] = {}
-    if tree.main != "MainTree":
+    if with_id and tree.main != "MainTree":
         lines.append(f'# BehaviorTree ID="{_quote(tree.main)}"')
 
     def refuse(node: Node, what: str) -> TreeError:
@@ -513,7 +513,9 @@ def to_tree_text(tree: Tree) -> str:
             raise refuse(node, f'the {what} {extra[0][0]}="{extra[0][1]}"')
         if node.is_leaf:
             if node.kind == LEAF:
-                raise refuse(node, "a leaf of unknown kind (declare it in a TreeNodesModel)")
+                raise TreeError(f"the .tree format needs each leaf's kind, and the file does "
+                                f"not say whether {node.tag} is a Condition or an Action "
+                                "(declare it in a <TreeNodesModel>)", line=node.line)
             lines.append(indent + _leaf_text(node, taken))
             return
         symbol = {"Fallback": "?", "Sequence": "->", "Inverter": "<!>"}.get(node.tag)

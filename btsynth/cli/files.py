@@ -85,15 +85,19 @@ def write_json(path: Path, data: object) -> None:
     write(path, json_text(data) + "\n")
 
 
-def write_picture(path: Path, svg: Callable[[], str], dot: Callable[[], str]) -> None:
-    """A picture in the format `path` names: SVG or PNG drawn by btsynth, or DOT text."""
+def write_picture(path: Path, svg: Callable[[], str], dot: Callable[[], str] | None = None
+                  ) -> None:
+    """A picture in the format `path` names: SVG, PNG or PDF drawn by btsynth, or DOT text."""
     from bt_runtime.draw import png
     suffix = path.suffix.lower()
     if suffix == ".svg":
         write(path, svg())
     elif suffix == ".png":
         write_bytes(path, png(svg()))
-    elif suffix == ".dot":
+    elif suffix == ".pdf":
+        from bt_runtime.pdf import pdf
+        write_bytes(path, pdf(svg()))
+    elif suffix == ".dot" and dot is not None:
         write(path, dot())
     else:
-        raise BtsynthError(f"{path}: write .svg, .png or .dot")
+        raise BtsynthError(f"{path}: write .svg, .png, .pdf{' or .dot' if dot else ''}")

@@ -14,20 +14,31 @@ from btsynth.cli.files import read_labels, read_tree, write, write_json, write_p
 from btsynth.errors import BtsynthError
 
 
+def picture_arguments(parser: argparse.ArgumentParser) -> None:
+    """How a tree picture is laid out (render, convert, diff)."""
+    parser.add_argument("--layout", choices=["auto", "tidy", "indented"], default="auto",
+                        help="tidy: levels in rows; indented: children listed below their "
+                             "parent; auto (default): tidy unless wider than --max-width")
+    parser.add_argument("--max-width", type=float, default=2000.0, metavar="PX",
+                        help="the widest picture auto draws tidy (default 2000 px)")
+
+
 def register(commands: Commands) -> None:
     render_parser = commands.add_parser(
-        "render", help="draw a tree as SVG, PNG or DOT",
-        description="Draw TREE (.xml or .tree) with the conventions BT users know; with "
-                    "--state, colour the tick in that state (green succeeded, red failed, "
-                    "blue running, white not ticked).")
+        "render", help="draw a tree as SVG, PNG, PDF or DOT",
+        description="Draw TREE (.xml or .tree) with the conventions BT users know, ports "
+                    "and pre/post conditions in small type, leaves of undeclared kind "
+                    "dashed; with --state, colour the tick in that state (green succeeded, "
+                    "red failed, blue running, white not ticked).")
     render_parser.add_argument("tree", type=Path, metavar="TREE")
     render_parser.add_argument("-o", "--output", type=Path, required=True, metavar="OUT",
-                               help="OUT.svg, OUT.png or OUT.dot")
+                               help="OUT.svg, OUT.png, OUT.pdf or OUT.dot")
     render_parser.add_argument("--labels", type=Path, metavar="FILE",
                                help="label map: abbreviation and PPDDL form per line, or JSON")
     render_parser.add_argument("--state", metavar="ATOMS",
                                help='the true atoms, comma-separated: "(a b),(c)"')
     render_parser.add_argument("--title", help="a caption above the tree")
+    picture_arguments(render_parser)
     render_parser.set_defaults(run=render)
 
     diff_parser = commands.add_parser(
@@ -45,22 +56,33 @@ def register(commands: Commands) -> None:
                              help="list only the states where the trees do different things")
     diff_parser.add_argument("--json", type=Path, metavar="FILE")
     diff_parser.add_argument("--svg", type=Path, metavar="FILE",
-                             help="both trees side by side (.svg, .png or .dot): inserted green, "
-                                  "deleted red, relabelled yellow")
+                             help="both trees side by side (.svg, .png, .pdf or .dot): "
+                                  "inserted green, deleted red, relabelled yellow")
+    picture_arguments(diff_parser)
     diff_parser.set_defaults(run=diff)
 
     convert_parser = commands.add_parser(
-        "convert", help="convert a tree between .xml, .tree, .dot, .svg and .png",
-        description="Read IN (.xml or .tree) and write OUT in the format its suffix names.")
+        "convert", help="convert a tree between .xml, .tree, .dot, .svg, .png and .pdf",
+        description="Read IN (.xml or .tree) and write OUT in the format its suffix names. "
+                    "XML is written as it was read (every attribute, the TreeNodesModel, "
+                    "includes); .tree keeps names, model IDs and the tree's ID, and refuses "
+                    "what it cannot hold (a port, a node type it has no symbol for).")
     convert_parser.add_argument("input", type=Path, metavar="IN")
     convert_parser.add_argument("output", type=Path, metavar="OUT")
     convert_parser.add_argument("--labels", type=Path, metavar="FILE")
+    picture_arguments(convert_parser)
     convert_parser.set_defaults(run=convert)
+
+
+def _max_width(args: argparse.Namespace) -> float:
+    if not args.max_width > 0:
+        raise BtsynthError(f"--max-width must be positive, not {args.max_width:g}")
+    return float(args.max_width)
 
 
 def render(args: argparse.Namespace) -> int:
     from bt_runtime.dot import to_dot
-    from bt_runtime.draw import tree_svg
+    from bt_runtime.draw import Arrangement, tree_svg
     from bt_runtime.labels import shown
     from bt_runtime.spec import Status, select
     labels = read_labels(args.labels)
@@ -72,34 +94,44 @@ def render(args: argparse.Namespace) -> int:
         true = {labels.get(a, a if a.startswith("(") else f"({a})") for a in true}
         _, _, status = select(tree.root, lambda node: node.name in true)
     short = shown(labels)
-    write_picture(args.output, lambda: tree_svg(tree, short, status, args.title),
-                   lambda: to_dot(tree, short, status, args.title))
+    arrangement = Arrangement(args.layout)
+    width = _max_width(args)
+    write_picture(args.output,
+                  lambda: tree_svg(tree, short, status, args.title, arrangement, width),
+                  lambda: to_dot(tree, short, status, args.title))
     print(f"wrote {args.output} ({tree.counts()['total']} nodes)")
     return 0
 
 
 def convert(args: argparse.Namespace) -> int:
     from bt_runtime.dot import to_dot
-    from bt_runtime.draw import tree_svg
+    from bt_runtime.draw import Arrangement, tree_svg
     from bt_runtime.labels import shown
-    from bt_runtime.spec import to_tree_text, to_xml
+    from bt_runtime.spec import TreeError, to_tree_text, to_xml
     labels = read_labels(args.labels)
     tree = read_tree(args.input, labels)
     suffix = args.output.suffix.lower()
     if suffix == ".xml":
         write(args.output, to_xml(tree))
     elif suffix == ".tree":
-        write(args.output, to_tree_text(tree))
+        try:
+            text = to_tree_text(tree, with_id=True)
+        except TreeError as error:  # where in IN the node .tree cannot hold is
+            raise TreeError(error.message, str(args.input), error.line) from None
+        write(args.output, text)
     else:
         short = shown(labels)
-        write_picture(args.output, lambda: tree_svg(tree, short), lambda: to_dot(tree, short))
+        arrangement, width = Arrangement(args.layout), _max_width(args)
+        write_picture(args.output, lambda: tree_svg(tree, short, None, None, arrangement,
+                                                    width),
+                      lambda: to_dot(tree, short))
     print(f"wrote {args.output}")
     return 0
 
 
 def diff(args: argparse.Namespace) -> int:
     from bt_runtime.dot import side_by_side
-    from bt_runtime.draw import EDIT_COLOURS, side_by_side_svg
+    from bt_runtime.draw import EDIT_COLOURS, Arrangement, side_by_side_svg
     from bt_runtime.labels import shown
     from bt_synth import diff, summary
     labels = read_labels(args.labels)
@@ -132,7 +164,9 @@ def diff(args: argparse.Namespace) -> int:
                   ("deleted from A", EDIT_COLOURS["delete"]),
                   ("relabelled", EDIT_COLOURS["relabel"]), ("matched", "white")]
         short = shown(labels)
+        arrangement, width = Arrangement(args.layout), _max_width(args)
         write_picture(args.svg,
-                       lambda: side_by_side_svg(a, b, *colours, titles, short, legend),
-                       lambda: side_by_side(a, b, colours, titles, short))
+                      lambda: side_by_side_svg(a, b, *colours, titles, short, legend,
+                                               arrangement, width),
+                      lambda: side_by_side(a, b, colours, titles, short))
     return 0

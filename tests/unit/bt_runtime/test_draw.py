@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from bt_runtime import draw
 from bt_runtime.draw import (
-    COLOURS, COUSIN_GAP, Box, layout, png, side_by_side_svg, text_width, tree_svg,
+    COLOURS, COUSIN_GAP, Arrangement, Box, layout, png, side_by_side_svg, text_width, tree_svg,
 )
 from bt_runtime.engine import Status
 from bt_runtime.labels import parse_labels, shown
@@ -74,14 +74,22 @@ def random_tree(rng: random.Random, n: int) -> Tree:
 
 
 def assert_no_overlap(tree: Tree, labels: dict[str, str] | None = None) -> None:
-    """No two boxes overlap, each box is inside its row, no edge crosses a box."""
-    drawn = layout(tree, labels)
+    """In both arrangements: no two boxes overlap, no edge crosses a box; tidy, each box
+    is inside its row."""
+    for arrangement in (Arrangement.TIDY, Arrangement.INDENTED):
+        assert_arranged(tree, labels, arrangement)
+
+
+def assert_arranged(tree: Tree, labels: dict[str, str] | None,
+                    arrangement: Arrangement) -> None:
+    drawn = layout(tree, labels, arrangement)
     boxes = drawn.boxes
     for i, a in enumerate(boxes):
         for b in boxes[i + 1:]:
             assert not a.overlaps(b), (a, b)
-        top, bottom = drawn.rows[drawn.level[i]]
-        assert top - 1e-9 <= a.y - a.height / 2 and a.y + a.height / 2 <= bottom + 1e-9
+        if arrangement is Arrangement.TIDY:
+            top, bottom = drawn.rows[drawn.level[i]]
+            assert top - 1e-9 <= a.y - a.height / 2 and a.y + a.height / 2 <= bottom + 1e-9
     for v, w in drawn.edges:
         points = drawn.edge_path(v, w)
         for k, box in enumerate(boxes):
@@ -188,7 +196,7 @@ def test_labels_are_escaped() -> None:
 
 def test_gobot_trees_are_compact_and_tidy() -> None:
     labels = gobot_labels()
-    small, big = layout(SYNTHESIZED, labels), layout(MANUAL, labels)
+    small, big = layout(SYNTHESIZED, labels), layout(MANUAL, labels, Arrangement.TIDY)
     assert small.width < 620 and small.height < 260  # dot drew 638 × 352 px
     assert big.width < 1700 and big.height < 360  # dot drew 1731 × 424 px
     for drawn in (small, big):
@@ -221,10 +229,11 @@ def test_a_300_node_tree_is_still_sane() -> None:
     nodes = list(tree.root.walk())
     assert len(nodes) >= 250
     assert_no_overlap(tree)
-    drawn = layout(tree)
+    drawn = layout(tree, arrangement=Arrangement.TIDY)
     # no wider than every node side by side, no taller than its levels
     assert drawn.width <= sum(b.width + COUSIN_GAP for b in drawn.boxes)
     assert drawn.height <= 14 * (max(b.height for b in drawn.boxes) + draw.LEVEL_GAP)
+    assert layout(tree).width <= draw.MAX_WIDTH  # by default, indented past a page
     ET.fromstring(tree_svg(tree))
 
 
