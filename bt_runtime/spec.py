@@ -501,7 +501,7 @@ def to_tree_text(tree: Tree, *, with_id: bool = False) -> str:
 
     def refuse(node: Node, what: str) -> TreeError:
         return TreeError(f"the .tree format cannot hold {what} of {node.tag}"
-                         f"{f' ({node.name})' if node.name else ''}: convert to .xml instead",
+                         f"{f' {node.name!r}' if node.name else ''}: convert to .xml instead",
                          line=node.line)
 
     def emit(node: Node, depth: int) -> None:

@@ -4,7 +4,8 @@
 from the 25th to the 75th percentiles, center lines with a circle marker for medians,
 asterisks for means, whiskers up to 1.5 times the inter-quartile range, and '+' marks for
 outliers.  Brackets indicate significant pairwise differences" (here with stars: * p < .05,
-** p < .01, *** p < .001, from the Tukey results).
+** p < .01, *** p < .001, from the Tukey results).  A legend below the panels names every
+mark the figure uses.
 
 It returns the figure as SVG and PNG bytes, byte-identical for the same input and the
 same matplotlib: the Agg and SVG renderers are used directly (no pyplot, no GUI backend),
@@ -206,7 +207,34 @@ def box_plot(panels: Sequence[Panel], columns: int | None = None,
     `size` is one panel's width and height in inches.  Returns the matplotlib Figure (for
     a caller that wants to adjust it before `render`).
     """
-    return _plot(panels, columns, size, dpi, _draw_box)
+    fig = _plot(panels, columns, size, dpi, _draw_box)
+    _legend(fig, any(p.brackets for p in panels))
+    return fig
+
+
+def _legend(fig: Figure, brackets: bool) -> None:
+    """One legend for every mark of the box plots, below the panels."""
+    from matplotlib import rc_context
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles = [
+        Patch(facecolor="white", edgecolor=_INK, label="25th–75th percentile"),
+        Line2D([], [], color=_ACCENT, linewidth=1.4, marker="o", markersize=5,
+               markerfacecolor="white", markeredgecolor=_ACCENT, label="median"),
+        Line2D([], [], linestyle="none", marker=(6, 2, 0), markersize=8, color=_INK,
+               label="mean"),
+        Line2D([], [], color=_INK, linewidth=1.0, linestyle="--",
+               label="whiskers (1.5 IQR)"),
+        Line2D([], [], linestyle="none", marker="+", markersize=7, color=_ACCENT,
+               label="outlier")]
+    if brackets:
+        handles.append(Line2D([], [], color=_INK, linewidth=1.0,
+                              label="pair: * p<.05 ** p<.01 *** p<.001"))
+    with rc_context(_RC):
+        legend = fig.legend(handles=handles, loc="outside lower center",
+                            ncols=3, frameon=False, fontsize=7)
+    legend.set_gid("legend")
 
 
 
