@@ -42,11 +42,18 @@ def parse_labels(text: str, path: str = "<labels>") -> dict[str, str]:
 
 
 def rename_leaves(tree: Tree, forms: dict[str, str]) -> Tree:
-    """The tree with each leaf whose name is a label renamed to its PPDDL form."""
+    """The tree with each leaf whose name is a label renamed to its PPDDL form (a `.tree`
+    leaf `(MT)` or `[F+S]` is named `(MT)`, `(F+S)`: its label is what is inside)."""
+    def form(name: str) -> str:
+        if name in forms:
+            return forms[name]
+        if name[:1] == "(" and name[-1:] == ")" and name[1:-1] in forms:
+            return forms[name[1:-1]]
+        return name
+
     def rename(node: Node) -> Node:
-        name = forms.get(node.name, node.name) if node.is_leaf else node.name
-        return Node(node.tag, node.kind, name, tuple(rename(c) for c in node.children),
-                    node.attributes, node.line)
+        name = form(node.name) if node.is_leaf else node.name
+        return replace(node, name=name, children=tuple(rename(c) for c in node.children))
 
     return replace(tree, trees=tuple((i, rename(n)) for i, n in tree.trees))
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from bt_runtime.spec import BUILTIN_LEAVES, Node, Tree, model_id, select
+from bt_runtime.spec import BUILTIN_LEAVES, LEAF, Node, Tree, model_id, select
 from bt_synth.mdp import MDP
 from bt_synth.solve import Solution, evaluate_policy
 
@@ -34,8 +34,23 @@ class Edit:
 
 
 def label(node: Node) -> str:
-    """What must agree for two nodes to match: a leaf's kind and name, a control's tag."""
-    return f"{node.kind}:{node.name or node.tag}" if node.is_leaf else node.tag
+    """What must agree for two nodes to match: a leaf's kind and name, a control's tag, a
+    SubTree's ID, and their ports and pre/post conditions (in any order).  A leaf whose
+    kind the file does not say ("Leaf") matches a leaf of either kind (`same`)."""
+    text = f"{node.kind}:{node.name or node.tag}" if node.is_leaf else \
+        f"SubTree:{node.name}" if node.kind == "SubTree" else node.tag
+    ports = " ".join(f"{k}={v}" for k, v in sorted(node.attributes))
+    return f"{text} [{ports}]" if ports else text
+
+
+def same(a: str, b: str) -> bool:
+    """Whether two labels match: equal, or equal but for an undeclared leaf kind."""
+    if a == b:
+        return True
+    a_kind, _, a_rest = a.partition(":")
+    b_kind, _, b_rest = b.partition(":")
+    return a_rest == b_rest and LEAF in (a_kind, b_kind) and \
+        {a_kind, b_kind} <= {LEAF, "Action", "Condition"}
 
 
 def edit_distance(a: Node, b: Node) -> tuple[int, list[Edit]]:
@@ -55,7 +70,7 @@ def edit_distance(a: Node, b: Node) -> tuple[int, list[Edit]]:
             for y in range(lj, j + 1):
                 dx, dy = x - li + 1, y - lj + 1
                 if A.leftmost[x] == li and B.leftmost[y] == lj:
-                    cost = 0 if A.labels[x] == B.labels[y] else 1
+                    cost = 0 if same(A.labels[x], B.labels[y]) else 1
                     fd[dx, dy] = min(fd[dx - 1, dy] + 1, fd[dx, dy - 1] + 1,
                                      fd[dx - 1, dy - 1] + cost)
                     tree[x, y] = fd[dx, dy]
@@ -86,8 +101,8 @@ def edit_distance(a: Node, b: Node) -> tuple[int, list[Edit]]:
                 edits.append(Edit("insert", None, B.number[y], None, B.labels[y]))
                 y -= 1
             elif A.leftmost[x] == li and B.leftmost[y] == lj:
-                same = A.labels[x] == B.labels[y]
-                edits.append(Edit("match" if same else "relabel", A.number[x], B.number[y],
+                matched = same(A.labels[x], B.labels[y])
+                edits.append(Edit("match" if matched else "relabel", A.number[x], B.number[y],
                                   A.labels[x], B.labels[y]))
                 x, y = x - 1, y - 1
             else:

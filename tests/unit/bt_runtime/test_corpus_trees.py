@@ -153,3 +153,22 @@ def test_a_tree_of_undeclared_leaves_is_never_converted_to_actions(name: str,
     assert cli.main(["convert", str(path), str(tmp_path / "out.xml")]) == 0
     assert "TreeNodesModel" not in (tmp_path / "out.xml").read_text()
     assert cli.main(["convert", str(path), str(tmp_path / "out.tree")]) == 1
+
+
+def test_custom_nodes_are_compared_by_their_ports_and_undeclared_kinds_match_either() -> None:
+    def tree(body: str) -> Tree:
+        return from_xml(f'<root BTCPP_format="4"><BehaviorTree ID="T">{body}</BehaviorTree>'
+                        "</root>")
+
+    a = tree('<Sequence><IsNear/><Prompt name="(prompt)" level="1"/></Sequence>')
+    declared = from_xml('<root BTCPP_format="4"><BehaviorTree ID="T"><Sequence><IsNear/>'
+                        '<Prompt name="(prompt)" level="1"/></Sequence></BehaviorTree>'
+                        '<TreeNodesModel><Condition ID="IsNear"/><Action ID="Prompt"/>'
+                        "</TreeNodesModel></root>")
+    other = tree('<Sequence><IsNear/><Prompt name="(prompt)" level="2"/></Sequence>')
+    sub = tree('<Sequence><IsNear/><SubTree ID="A" x="{x}"/></Sequence>')
+    sub_b = tree('<Sequence><IsNear/><SubTree ID="B" x="{x}"/></Sequence>')
+    assert edit_distance(a.root, declared.root)[0] == 0  # a kind not said matches either
+    distance, edits = edit_distance(a.root, other.root)
+    assert distance == 1 and [e.kind for e in edits if e.kind != "match"] == ["relabel"]
+    assert edit_distance(sub.root, sub_b.root)[0] == 1  # another SubTree
