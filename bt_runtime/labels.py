@@ -42,8 +42,8 @@ def parse_labels(text: str, path: str = "<labels>") -> dict[str, str]:
 
 
 def rename_leaves(tree: Tree, forms: dict[str, str]) -> Tree:
-    """The tree with each leaf whose name is a label renamed to its PPDDL form (a `.tree`
-    leaf `(MT)` or `[F+S]` is named `(MT)`, `(F+S)`: its label is what is inside)."""
+    """The tree with each leaf whose name is a label renamed to its PPDDL form (a name
+    written `(MT)` is looked up as `MT` too)."""
     def form(name: str) -> str:
         if name in forms:
             return forms[name]

@@ -484,19 +484,21 @@ def _too_deep(path: str, line: int) -> TreeError:
 # ---------------------------------------------------------------- the reference's .tree
 
 
-def to_tree_text(tree: Tree, *, with_id: bool = False) -> str:
+def to_tree_text(tree: Tree, *, exact: bool = False) -> str:
     """The reference's tab-indented format: `?` fallback, `->` sequence, `(c)` condition,
-    `[a]` action, `<!>` not, `|| N` parallel.
+    `[a]` action, `<!>` not, `|| N` parallel; a leaf by its name (a PPDDL form loses its
+    parentheses inside `[a]`).
 
-    A leaf is written by its name (a PPDDL form loses its parentheses inside `[a]`), so
-    that reading it back gives the same name and model ID; where it would not (a model ID
-    that is not the one derived from the name, a leaf without a name), the line carries
-    `ID="…"` and `name="…"` after the leaf; `with_id` writes a tree not called
-    `MainTree` with a first line `# BehaviorTree ID="…"`, so that its ID comes back too.  What `.tree` cannot hold at all — a port, a pre- or
-    post-condition, another node type, a leaf of unknown kind — is refused with its line."""
+    `exact` writes what reading back needs to give the same names, model IDs and tree ID:
+    where the reader would not (a one-word PPDDL form, which it reads without its
+    parentheses; a model ID that is not the one derived from the name; a leaf without a
+    name) the leaf's line carries `name="…"` and `ID="…"`, and a tree not called
+    `MainTree` gets a first line `# BehaviorTree ID="…"`.  What `.tree` cannot hold at all —
+    a port, a pre- or post-condition, another node type, a leaf of unknown kind — is
+    refused with its line."""
     lines: list[str] = []
     taken: dict[str, str] = {}
-    if with_id and tree.main != "MainTree":
+    if exact and tree.main != "MainTree":
         lines.append(f'# BehaviorTree ID="{_quote(tree.main)}"')
 
     def refuse(node: Node, what: str) -> TreeError:
@@ -516,7 +518,7 @@ def to_tree_text(tree: Tree, *, with_id: bool = False) -> str:
                 raise TreeError(f"the .tree format needs each leaf's kind, and the file does "
                                 f"not say whether {node.tag} is a Condition or an Action "
                                 "(declare it in a <TreeNodesModel>)", line=node.line)
-            lines.append(indent + _leaf_text(node, taken))
+            lines.append(indent + _leaf_text(node, taken, exact))
             return
         symbol = {"Fallback": "?", "Sequence": "->", "Inverter": "<!>"}.get(node.tag)
         if node.tag == "Parallel":
@@ -535,21 +537,24 @@ def to_tree_text(tree: Tree, *, with_id: bool = False) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _leaf_text(node: Node, taken: dict[str, str]) -> str:
-    """A leaf's `.tree` line: `(c)` or `[a]`, and ID / name where reading would differ
-    (`taken` as `from_tree_text` fills it, so that clashing IDs are numbered alike)."""
+def _leaf_text(node: Node, taken: dict[str, str], exact: bool) -> str:
+    """A leaf's `.tree` line: `(c)` or `[a]`, and, `exact`, its name and ID where reading
+    would differ (`taken` as `from_tree_text` fills it, so that clashing IDs are numbered
+    alike)."""
     name = node.name
-    inner = name[1:-1] if _is_form(name) else name
+    inner = (name[1:-1] if _is_form(name) else name) or node.tag
     opening, closing = ("(", ")") if node.kind == "Condition" else ("[", "]")
+    text = f"{opening}{inner}{closing}"
+    if not exact:
+        return text
     notes = []
-    if _leaf_name(inner) != name or not inner or "]" in inner or ")" in inner:
-        inner = inner or node.tag
+    if _leaf_name(inner) != name or "]" in inner or ")" in inner:
         notes.append(f'name="{_quote(name)}"')
     key = name or inner
     if model_id(key, dict(taken)) != node.tag:
         notes.append(f'ID="{_quote(node.tag)}"')
     taken[node.tag] = key
-    return " ".join([f"{opening}{inner}{closing}"] + notes)
+    return " ".join([text] + notes)
 
 
 def _is_form(name: str) -> bool:
@@ -557,8 +562,9 @@ def _is_form(name: str) -> bool:
 
 
 def _leaf_name(inner: str) -> str:
-    """The name a `.tree` leaf `(inner)` or `[inner]` stands for: the PPDDL form."""
-    return f"({inner})"
+    """The name a `.tree` leaf `(inner)` or `[inner]` stands for: a PPDDL form when it has
+    several words, else the word itself (the reference's labels: `(MT)`, `[F+S]`)."""
+    return f"({inner})" if " " in inner else inner
 
 
 def _quote(text: str) -> str:
@@ -574,10 +580,10 @@ def _unquote(text: str) -> str:
 
 
 def from_tree_text(text: str, path: str = "<tree>") -> Tree:
-    """Read the reference's `.tree` format; a leaf `(c)` or `[a]` is named by the PPDDL
-    form `(c)` or `(a)` and gets the model ID derived from it, unless the line says
-    `ID="…"` or `name="…"`; `# …` lines are comments, `# BehaviorTree ID="…"` names
-    the tree (else `MainTree`)."""
+    """Read the reference's `.tree` format; a leaf `(c)` or `[a]` is named by what is
+    inside (a PPDDL form `(c d)` when it has several words) and gets the model ID derived
+    from it, unless the line says `name="…"` or `ID="…"`; `# …` lines are comments,
+    `# BehaviorTree ID="…"` names the tree (else `MainTree`)."""
     entries: list[tuple[int, str, int]] = []
     main = "MainTree"
     for number, raw in enumerate(text.removeprefix(BOM).split("\n"), 1):
@@ -667,10 +673,11 @@ def select(root: Node, holds: Callable[[Node], bool]
     statuses: dict[int, Status] = {}
 
     def tick(node: Node, first: int) -> tuple[Status, Node | None]:
-        if node.kind == "Condition":
-            result: tuple[Status, Node | None] = (SUCCESS if holds(node) else FAILURE, None)
-        elif node.tag in ("AlwaysSuccess", "AlwaysFailure"):
-            result = (SUCCESS if node.tag == "AlwaysSuccess" else FAILURE, None)
+        _one_tick(node)
+        if node.tag in INSTANT:
+            result: tuple[Status, Node | None] = (INSTANT[node.tag], None)
+        elif node.kind == "Condition":
+            result = (SUCCESS if holds(node) else FAILURE, None)
         elif node.kind == "Action":
             result = (RUNNING, node)
         elif node.tag == "Inverter":
@@ -701,6 +708,36 @@ def select(root: Node, holds: Callable[[Node], bool]
 
 ONE_TICK_CONTROLS = frozenset({"Sequence", "ReactiveSequence", "SequenceWithMemory",
                                "Fallback", "ReactiveFallback"})
+INSTANT = {"AlwaysSuccess": SUCCESS, "AlwaysFailure": FAILURE, "Script": SUCCESS,
+           "SetBlackboard": SUCCESS, "UnsetBlackboard": SUCCESS}
+"""Built-in leaves that finish at once, whatever the blackboard (for one tick's checking,
+what they write is not read)."""
+
+
+def check_one_tick(root: Node, path: str = "") -> None:
+    """Refuse, naming its line, a node that `select` cannot evaluate (see `_one_tick`;
+    a leaf of undeclared kind aside, which a model may yet declare)."""
+    for node in root.walk():
+        try:
+            if node.kind != LEAF:
+                _one_tick(node)
+        except TreeError as error:
+            raise TreeError(error.message, path, error.line) from None
+
+
+def _one_tick(node: Node) -> None:
+    """Refuse what one tick without a blackboard cannot evaluate: a pre-condition, a
+    leaf that reads the blackboard or a clock, a leaf of undeclared kind."""
+    guard = next((k for k, _ in node.attributes if k in PRE_CONDITIONS), None)
+    if guard is not None:
+        raise TreeError(f"{node.tag} has a {guard} condition: checking one tick reads no "
+                        "blackboard", line=node.line)
+    if node.is_leaf and node.tag in BUILTIN_LEAVES and node.tag not in INSTANT:
+        raise TreeError(f"a {node.tag} has no one-tick meaning here (it reads the blackboard "
+                        "or a clock)", line=node.line)
+    if node.kind == LEAF:
+        raise TreeError(f"the file does not say whether {node.tag} is a Condition or an "
+                        "Action", line=node.line)
 
 
 def select_all(root: Node, truth: Callable[[Node], np.ndarray],
@@ -716,10 +753,11 @@ def select_all(root: Node, truth: Callable[[Node], np.ndarray],
 
     def tick(node: Node) -> tuple[np.ndarray, np.ndarray]:
         none = np.full(n, -1, dtype=np.int64)
+        _one_tick(node)
+        if node.tag in INSTANT:
+            return np.full(n, INSTANT[node.tag].code, np.int8), none
         if node.kind == "Condition":
             return np.where(truth(node), ok, fail).astype(np.int8), none
-        if node.tag in ("AlwaysSuccess", "AlwaysFailure"):
-            return np.full(n, ok if node.tag == "AlwaysSuccess" else fail, np.int8), none
         if node.kind == "Action":
             return np.full(n, run, np.int8), np.full(n, action_of(node), dtype=np.int64)
         if node.tag == "Inverter":

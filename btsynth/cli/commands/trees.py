@@ -115,7 +115,7 @@ def convert(args: argparse.Namespace) -> int:
         write(args.output, to_xml(tree))
     elif suffix == ".tree":
         try:
-            text = to_tree_text(tree, with_id=True)
+            text = to_tree_text(tree, exact=True)
         except TreeError as error:  # where in IN the node .tree cannot hold is
             raise TreeError(error.message, str(args.input), error.line) from None
         write(args.output, text)
@@ -145,7 +145,10 @@ def diff(args: argparse.Namespace) -> int:
         "edits": [{"kind": e.kind, "a": e.a, "b": e.b, "a_label": e.a_label,
                    "b_label": e.b_label} for e in edits if e.kind != "match"]}}
     if args.domain is not None:
+        from bt_runtime.spec import check_one_tick
         from bt_synth.pipeline import Stage
+        for tree, path in ((a, args.a), (b, args.b)):
+            check_one_tick(tree.root, str(path))
         solved, _ = run_model(args, Stage.SOLVE, args.domain, args.problem)
         model = need(solved.mdp)
         found = diff.behaviour(a, b, model, need(solved.solution))

@@ -33,14 +33,18 @@ def test_xml_round_trip_and_layout() -> None:
 
 
 def test_tree_text_round_trip() -> None:
-    text = to_tree_text(TREE, with_id=True)
-    assert to_tree_text(TREE) == text.split("\n", 1)[1]  # the reference's format, exactly
-    assert text == ('# BehaviorTree ID="Main"\n'
-                    "?\n\t->\n\t\t(infant-activity moving-toward)\n\t\t<!>\n\t\t\t(raining)\n"
-                    "\t\t[keep-away-bubbles]\n\t[follow-sounds]\n")
-    again = from_tree_text(text)
+    text = to_tree_text(TREE)
+    assert text == ("?\n\t->\n\t\t(infant-activity moving-toward)\n\t\t<!>\n\t\t\t(raining)\n"
+                    "\t\t[keep-away-bubbles]\n\t[follow-sounds]\n")  # the reference's format
+    exact = to_tree_text(TREE, exact=True)
+    assert exact == ('# BehaviorTree ID="Main"\n'
+                     "?\n\t->\n\t\t(infant-activity moving-toward)\n\t\t<!>\n"
+                     '\t\t\t(raining) name="(raining)"\n'
+                     '\t\t[keep-away-bubbles] name="(keep-away-bubbles)"\n'
+                     '\t[follow-sounds] name="(follow-sounds)"\n')
+    again = from_tree_text(exact)
     assert again == TREE  # names (PPDDL forms), model IDs and the tree's ID
-    assert to_tree_text(again, with_id=True) == text
+    assert to_tree_text(again, exact=True) == exact
     assert again.counts() == TREE.counts() == {
         "total": 7, "Fallback": 1, "Sequence": 1, "Inverter": 1, "Condition": 2, "Action": 2}
 

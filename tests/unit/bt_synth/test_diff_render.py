@@ -136,7 +136,7 @@ def test_reference_trees_with_a_label_map(corpus: Path,
                        "--labels", str(ROOT / "domains" / "labels" / "nri_domain6.txt")])
     out = capsys.readouterr().out
     assert status == 0
-    assert "note: tree A has leaves the model lacks: (Follow)" in out  # .tree: [Follow]
+    assert "note: tree A has leaves the model lacks: Follow" in out
     si_mt = next(line for line in out.splitlines() if line.startswith(
         "(infant-activity moving-toward) (infant-robot-distance social-interaction)"))
     assert "(bubbles-lights-sounds x) (not available)" in si_mt
