@@ -25,26 +25,20 @@ from dataclasses import dataclass, field
 from bt_runtime import blackboard as bb
 from bt_runtime import script
 from bt_runtime.blackboard import ANY_TYPE, Blackboard, BlackboardError, Conversion, TypeInfo
-from bt_runtime.nodes import (
-    BUILTIN_LEAVES,
-    CONTROLS,
-    LEAVES,
-    Decorator,
-    Node,
-    SubTree,
-    blackboard_key,
-    remapped_key,
-)
-from bt_runtime.nodes import Action as Action
-from bt_runtime.nodes import ActionLeaf as ActionLeaf
-from bt_runtime.nodes import Binding as Binding
-from bt_runtime.nodes import Condition as Condition
+from bt_runtime.controls import CONTROLS
+from bt_runtime.decorators import DECORATORS, Decorator, SubTree
+from bt_runtime.leaves import BUILTIN_LEAVES, LEAVES
+from bt_runtime.leaves import Action as Action
+from bt_runtime.leaves import ActionLeaf as ActionLeaf
+from bt_runtime.leaves import Binding as Binding
+from bt_runtime.leaves import Condition as Condition
+from bt_runtime.leaves import Leaf as Leaf
+from bt_runtime.leaves import StatefulAction as StatefulAction
+from bt_runtime.leaves import StatefulLeaf as StatefulLeaf
 from bt_runtime.nodes import Event as Event
-from bt_runtime.nodes import Leaf as Leaf
 from bt_runtime.nodes import LoadError as LoadError
+from bt_runtime.nodes import Node, blackboard_key, remapped_key
 from bt_runtime.nodes import PortSpec as PortSpec
-from bt_runtime.nodes import StatefulAction as StatefulAction
-from bt_runtime.nodes import StatefulLeaf as StatefulLeaf
 from bt_runtime.nodes import TickError as TickError
 from bt_runtime.spec import FAILURE as FAILURE
 from bt_runtime.spec import IDLE as IDLE
@@ -56,6 +50,7 @@ from bt_runtime.spec import Node as Spec
 from bt_runtime.spec import Status as Status
 
 BUILTINS = frozenset(BUILTIN_LEAVES)
+NODES = {**CONTROLS, **DECORATORS}
 """The leaves BT.CPP 4.8 has built in (a world does not bind them)."""
 _RESERVED = frozenset({"name", "ID", "_autoremap", *PRE_CONDITIONS, *POST_CONDITIONS})
 # C++ types a TreeNodesModel may name, and how btsynth reads them
@@ -220,10 +215,10 @@ class Engine:
         if spec.is_leaf:
             node = self._leaf(spec, uid, depth, board)
         else:
-            kind = CONTROLS.get(spec.tag)
+            kind = NODES.get(spec.tag)
             if kind is None:
                 raise self._error(spec, f"{spec.tag} is not a registered node (this runtime "
-                                  f"runs BT.CPP's built-ins: {', '.join(sorted(CONTROLS))}, "
+                                  f"runs BT.CPP's built-ins: {', '.join(sorted(NODES))}, "
                                   "SubTree, and the leaves a world binds)")
             n = len(spec.children)
             if issubclass(kind, Decorator) and n != 1:

@@ -42,17 +42,7 @@ def timeline(steps: Sequence[Step], title: str = "", *, start: float | None = No
     cell = max(2, min(24, 1200 // max(1, len(steps))))
     if left + cell * len(steps) + 16 > max_width:
         return _columns(steps, title, atoms, actions, left, max_width)
-    top = 34 if title else 12
-    rows_top = {"atoms": top, "actions": top + len(atoms) * ROW + (GAP if atoms else 0)}
-    status_top = rows_top["actions"] + len(actions) * ROW + (GAP if actions else 0)
-    height = status_top + ROW + 58
-    width = max(left + cell * len(steps) + 16, 24 + CHAR * len(title), 420)
-    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" '
-           f'viewBox="0 0 {width} {height}" font-family="Helvetica, Arial, sans-serif" '
-           f'font-size="12">',
-           f'<rect width="{width}" height="{height}" fill="white"/>']
-    if title:
-        out.append(f'<text x="12" y="20" font-size="14">{escape(title)}</text>')
+    out, rows_top, status_top = _frame(title, atoms, actions, left + cell * len(steps) + 16)
 
     def label(y: int, text: str) -> None:
         out.append(f'<text x="{left - 8}" y="{y + ROW - 5}" text-anchor="end">'
@@ -97,6 +87,23 @@ def timeline(steps: Sequence[Step], title: str = "", *, start: float | None = No
     return "\n".join(out) + "\n"
 
 
+def _frame(title: str, atoms: list[str], actions: list[str], drawn: int
+           ) -> tuple[list[str], dict[str, int], int]:
+    """The picture's opening (size, background, title) and where its rows start."""
+    top = 34 if title else 12
+    rows_top = {"atoms": top, "actions": top + len(atoms) * ROW + (GAP if atoms else 0)}
+    status_top = rows_top["actions"] + len(actions) * ROW + (GAP if actions else 0)
+    height = status_top + ROW + 58
+    width = max(drawn, 24 + CHAR * len(title), 420)
+    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" '
+           f'viewBox="0 0 {width} {height}" font-family="Helvetica, Arial, sans-serif" '
+           f'font-size="12">',
+           f'<rect width="{width}" height="{height}" fill="white"/>']
+    if title:
+        out.append(f'<text x="12" y="20" font-size="14">{escape(title)}</text>')
+    return out, rows_top, status_top
+
+
 def _columns(steps: Sequence[Step], title: str, atoms: list[str], actions: list[str],
              left: int, max_width: int) -> str:
     """A long run: 2-px columns of `per` ticks each; equal neighbouring columns drawn as
@@ -104,17 +111,7 @@ def _columns(steps: Sequence[Step], title: str, atoms: list[str], actions: list[
     columns = max(1, (max_width - left - 16) // 2)
     per = -(-len(steps) // columns)
     groups = [steps[i:i + per] for i in range(0, len(steps), per)]
-    width = max(left + 2 * len(groups) + 16, 24 + CHAR * len(title), 420)
-    top = 34 if title else 12
-    rows_top = {"atoms": top, "actions": top + len(atoms) * ROW + (GAP if atoms else 0)}
-    status_top = rows_top["actions"] + len(actions) * ROW + (GAP if actions else 0)
-    height = status_top + ROW + 58
-    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" '
-           f'viewBox="0 0 {width} {height}" font-family="Helvetica, Arial, sans-serif" '
-           f'font-size="12">',
-           f'<rect width="{width}" height="{height}" fill="white"/>']
-    if title:
-        out.append(f'<text x="12" y="20" font-size="14">{escape(title)}</text>')
+    out, rows_top, status_top = _frame(title, atoms, actions, left + 2 * len(groups) + 16)
     period = steps[1].time - steps[0].time if len(steps) > 1 else 0.1
 
     def label(y: int, text: str) -> None:
