@@ -17,6 +17,7 @@ from bt_runtime.engine import Engine, Registry
 from bt_runtime.pdf import pdf
 from bt_runtime.spec import SUCCESS, Node, Tree, TreeError, control, from_xml, leaf, to_xml
 from bt_synth.diff import edit_distance
+from test_robustness import mutate as robustness_mutate
 
 ROOT = Path(__file__).resolve().parents[3]
 
@@ -51,32 +52,13 @@ def test_every_corpus_tree_renders_converts_and_diffs(corpus: Path, tmp_path: Pa
 
 
 def mutate(text: str, rng: random.Random) -> str:
-    """Tags and brackets deleted, duplicated, swapped; attributes garbled; bytes changed;
-    the file cut short; a script or a port value damaged."""
-    pieces = [p for p in text.replace(">", ">\0").replace("<", "\0<").split("\0") if p]
-    kind = rng.randrange(8)
-    i, j = rng.randrange(len(pieces)), rng.randrange(len(pieces))
-    if kind == 0:
-        del pieces[i]
-    elif kind == 1:
-        pieces.insert(i, pieces[j])
-    elif kind == 2:
-        pieces[i], pieces[j] = pieces[j], pieces[i]
-    elif kind == 3:
-        at = rng.randrange(len(text))
-        return text[:at] + chr(rng.randrange(32, 0x2FF)) + text[at + 1:]
-    elif kind == 4:
-        return text[:rng.randrange(len(text))]
-    elif kind == 5:
-        at = text.find('="', rng.randrange(len(text)))
-        if at >= 0:
-            junk = rng.choice(["{", "}", "{x}", ":=", "&&", "'", ";", "(", "-1", "99999999999"])
-            return text[:at + 2] + junk + text[at + 2:]
-    elif kind == 6:
-        pieces[i] = pieces[i].replace('"', "", 1)
-    else:
-        pieces[i] = pieces[i][::-1]
-    return "".join(pieces)
+    """`test_robustness`'s mutations (tags and brackets deleted, duplicated, swapped;
+    bytes changed; the file cut short), or a port's or a script's value damaged."""
+    at = text.find('="', rng.randrange(len(text)))
+    if at < 0 or rng.random() < 0.6:
+        return robustness_mutate(text, rng)
+    junk = rng.choice(["{", "}", "{x}", ":=", "&&", "'", ";", "(", "-1", "99999999999", "@"])
+    return text[:at + 2] + junk + text[at + 2:]
 
 
 def exercise(text: str) -> None:
