@@ -42,14 +42,21 @@ def parse_labels(text: str, path: str = "<labels>") -> dict[str, str]:
 
 
 def rename_leaves(tree: Tree, forms: dict[str, str]) -> Tree:
-    """The tree with each leaf whose name is a label renamed to its PPDDL form; a leaf with
-    no name whose model ID is a label (`<SI/>`) is named by its form."""
+    """The tree with each leaf whose name is a label renamed to its PPDDL form (a name
+    written `(MT)` is looked up as `MT` too); a leaf with no name whose model ID is a label
+    (`<SI/>`) is named by its form."""
+    def form(name: str) -> str:
+        if name in forms:
+            return forms[name]
+        if name[:1] == "(" and name[-1:] == ")" and name[1:-1] in forms:
+            return forms[name[1:-1]]
+        return name
+
     def rename(node: Node) -> Node:
         name = node.name
         if node.is_leaf:
-            name = forms.get(name, name) if name else forms.get(node.tag, "")
-        return Node(node.tag, node.kind, name, tuple(rename(c) for c in node.children),
-                    node.attributes, node.line)
+            name = form(name) if name else forms.get(node.tag, "")
+        return replace(node, name=name, children=tuple(rename(c) for c in node.children))
 
     return replace(tree, trees=tuple((i, rename(n)) for i, n in tree.trees))
 
