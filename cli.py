@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 import warnings
 from collections.abc import Sequence
 
 from btsynth.cli.commands import check, grade, learn, model, simulate, study, trees
+from btsynth.cli.files import OUTPUTS, check_outputs
 from btsynth.errors import BtsynthError
 
 COMMANDS = (check, model, trees, simulate, learn, study, grade)
@@ -44,6 +46,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return 2
     try:
+        check_outputs(args)
         status: int = args.run(args)
         return status
     except BtsynthError as error:
@@ -55,6 +58,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # `btsynth … | head`: stop quietly, as other tools do
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
+
+
+def _with_force(parser: argparse.ArgumentParser) -> None:
+    """Every command that writes a file takes --force (replace a read-only output)."""
+    subcommands = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    for action in subcommands:
+        for sub in dict.fromkeys(action.choices.values()):
+            _with_force(sub)
+    dests = {a.dest for a in parser._actions}
+    if not subcommands and dests & set(OUTPUTS) and "force" not in dests:
+        parser.add_argument("--force", action="store_true",
+                            help="replace an output file even when it is read-only")
 
 
 def argument_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
@@ -69,9 +84,21 @@ def argument_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
             module.register(commands, argv)
         else:
             module.register(commands)
+    _with_force(parser)
     return parser
+
+
+def _terminated(signum: int, frame: object) -> None:
+    """SIGTERM as an interruption: what is being written is cleaned up on the way out."""
+    raise KeyboardInterrupt
+
+
+def run() -> int:
+    """The console script: `main` with SIGTERM cleaning up as Ctrl-C does."""
+    signal.signal(signal.SIGTERM, _terminated)
+    return main()
 
 
 if __name__ == "__main__":
     warnings.simplefilter("default")
-    sys.exit(main())
+    sys.exit(run())

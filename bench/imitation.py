@@ -4,12 +4,10 @@ delivers 30).
     .venv/bin/python bench/imitation.py [--seconds 60] [--repeat 3]
 
 Offline: one recording of a simulated child performing gestures for --seconds, graded as
-each gesture and as `auto` (Holt filter included), and mirrored onto NAO.  Live, as the
-robot's perception runs at every new frame: the windows ending there (1-5 s) graded for all
-four gestures and recognized, and the frame mirrored, two ways: re-grading the windows with
-the batch grader (`grade_one(..., latest=True)`, the Holt filter measured on its own), and
-the incremental `LiveGrader` (Holt filter included), whose results are the batch grader's
-(tests/unit/bt_runtime/test_imitation_live.py).  Best of --repeat runs.
+each gesture and as `auto` (Holt filter included), and mirrored onto NAO.  Frame by frame,
+as the robot's perception runs at every new frame: the windows ending there (1-5 s) graded
+for all four gestures and recognized with the batch grader (`grade_one(..., latest=True)`,
+the Holt filter measured on its own), and the frame mirrored.  Best of --repeat runs.
 """
 
 from __future__ import annotations
@@ -23,7 +21,6 @@ from bt_runtime.mocks.imitation import child as kid
 from bt_runtime.mocks.imitation import nao
 from bt_runtime.mocks.imitation.grader import GESTURES, grade, grade_one, recognize
 from bt_runtime.mocks.imitation.holt import smooth
-from bt_runtime.mocks.imitation.live import LiveGrader
 from bt_runtime.mocks.imitation.skeleton import Frames
 
 
@@ -82,26 +79,6 @@ def main() -> None:
     s = best(streaming, args.repeat)
     print(f"re-grading auto + mirror  {steps / s:10.0f} frames/s  ({s / steps * 1000:.2f} ms "
           f"per frame over {steps} frames; the Kinect needs 30)")
-
-    def live() -> None:
-        grader = LiveGrader()
-        for i in range(n):
-            grader.push(float(frames.t[i]), frames.joints[i])
-            grader.recognized()
-            nao.mirror(Frames(frames.t[i:i + 1], frames.joints[i:i + 1]))
-
-    s = best(live, args.repeat)
-    print(f"live auto + mirror        {n / s:10.0f} frames/s  ({s / n * 1000:.2f} ms per frame "
-          f"over {n} frames, Holt filter included)")
-
-    def live_alone() -> None:
-        grader = LiveGrader()
-        for i in range(n):
-            grader.push(float(frames.t[i]), frames.joints[i])
-            grader.recognized()
-
-    s = best(live_alone, args.repeat)
-    print(f"live auto alone           {n / s:10.0f} frames/s  ({s / n * 1000:.2f} ms per frame)")
 
 
 if __name__ == "__main__":

@@ -26,22 +26,27 @@ def main() -> None:
     args = parser.parse_args()
     config = kid.load_config()
     pooled = np.zeros((len(LABELS), len(LABELS)), dtype=np.int64)
-    accuracies = []
+    accuracies: list[float] = []
+    false_positives: list[float] = []
     started = time.perf_counter()
     for seed in range(args.seeds):
         result = run_pilot(config, np.random.default_rng(seed))
         pooled += np.asarray(result.confusion)
-        accuracies.append(result.accuracy)
+        accuracies.append(result.recognition)
+        false_positives.append(result.false_positive)
         missed: dict[str, int] = {}
         for failure in result.failures:
-            key = f"{failure['gesture']} as {failure['recognized']}"
+            key = f"{failure['performed']} as {failure['recognized']}"
             missed[key] = missed.get(key, 0) + 1
-        print(f"seed {seed}: {100 * result.accuracy:.2f} %  "
+        print(f"seed {seed}: recognition {100 * result.recognition:.2f} %, false positives "
+              f"{100 * result.false_positive:.2f} %  "
               + ", ".join(f"{k} x{v}" for k, v in sorted(missed.items())))
-    a = np.asarray(accuracies)
-    print(f"\n{args.seeds} pilots of {result.recordings} recordings: accuracy mean "
+    a, f = np.asarray(accuracies), np.asarray(false_positives)
+    print(f"\n{args.seeds} pilots of {result.recordings} gestures and "
+          f"{result.negative_recordings} other movements (synthetic): recognition mean "
           f"{100 * a.mean():.2f} %, min {100 * a.min():.2f} %, max {100 * a.max():.2f} %; "
-          f"{int((a > 0.98).sum())} of {args.seeds} above 98 %  "
+          f"{int((a > 0.98).sum())} of {args.seeds} above 98 %; false positives mean "
+          f"{100 * f.mean():.2f} %, min {100 * f.min():.2f} %, max {100 * f.max():.2f} %  "
           f"({time.perf_counter() - started:.0f} s)\n")
     print("| performed \\ recognized | " + " | ".join(LABELS) + " |")
     print("|---" * (len(LABELS) + 1) + "|")

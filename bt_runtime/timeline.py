@@ -12,8 +12,8 @@ stays small.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from collections import Counter
+from collections.abc import Sequence
 from xml.sax.saxutils import escape
 
 from bt_runtime.spec import TreeError

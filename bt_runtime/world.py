@@ -246,7 +246,8 @@ def bind(tree: Tree, registration: Registration, path: str = "") -> tuple[Tree, 
         for node in root.walk():
             if not node.is_leaf or node.tag in BUILTINS or node.tag == "Sleep":
                 continue
-            declared = None if node.tag in guessed else node.kind
+            undeclared = node.tag in guessed or node.kind not in ("Action", "Condition")
+            declared = None if undeclared else node.kind
             found = registration.find(node.name, node.tag)
             bound = found or registration.fallback(node.name, node.tag, declared)
             if bound is None:

@@ -61,7 +61,8 @@ def colours(steps: Sequence[Step]) -> dict[str, str]:
     return out
 
 
-def run_svg(run: GobotRun, title: str = "", labels: Mapping[str, str] | None = None) -> str:
+def run_svg(run: GobotRun, title: str = "", labels: Mapping[str, str] | None = None, *,
+            start: float | None = None, end: float | None = None) -> str:
     """SVG text: the play space from above with both paths, above the timeline.
     `labels` (abbreviation → PPDDL form) shortens the legend to the paper's names."""
     world, steps = run.world, run.steps
@@ -127,7 +128,7 @@ def run_svg(run: GobotRun, title: str = "", labels: Mapping[str, str] | None = N
                    f'</text>')
         y += 18
     plan_h = max(plan_h, y + 10)
-    below = timeline(steps)
+    below = timeline(steps, start=start, end=end)
     size = re.match(r'<svg [^>]*width="(\d+)" height="(\d+)"', below)
     tl_w, tl_h = (int(size.group(1)), int(size.group(2))) if size else (0, 0)
     width, height = max(plan_w, tl_w), plan_h + tl_h

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import argparse
 import os
+import stat
+import sys
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -61,20 +64,75 @@ def read_labels(path: Path | None) -> dict[str, str]:
     return {} if path is None else parse_labels(read_text(path), str(path))
 
 
+OUTPUTS = ("output", "report", "json", "svg", "export")
+"""The options (by dest) that name a file a command writes; every other path is an input."""
+STDOUT = Path("-")
+
+
+def check_outputs(args: argparse.Namespace) -> None:
+    """The one output rule, before any work: an output is a regular file (or `-`, stdout)
+    in a folder one can write to; never an input of the run, not even through a symlink;
+    a read-only one only with --force."""
+    outputs: list[Path] = []
+    inputs: list[Path] = []
+    for dest, value in vars(args).items():
+        paths = value if isinstance(value, list) else [value]
+        paths = [p for p in paths if isinstance(p, Path)]
+        (outputs if dest in OUTPUTS else inputs).extend(paths)
+    read = {}
+    for p in inputs:
+        if p != STDOUT and p.exists():
+            read[os.path.realpath(p)] = p
+    force = bool(getattr(args, "force", False))
+    for out in outputs:
+        if out == STDOUT:
+            continue
+        if out.is_symlink() or out.exists():
+            if os.path.realpath(out) in read or any(
+                    os.path.samefile(out, i) for i in read.values() if out.exists()):
+                raise BtsynthError(f"{out}: is an input of this run; write the output "
+                                   "elsewhere (btsynth never overwrites what it reads)")
+        if out.exists():
+            if out.is_dir():
+                raise BtsynthError(f"{out}: is a folder; give a file name")
+            if not stat.S_ISREG(out.stat().st_mode):
+                raise BtsynthError(f"{out}: is not a regular file (a device, a pipe?); "
+                                   "btsynth writes regular files (- writes to stdout "
+                                   "where the command prints)")
+            if not out.stat().st_mode & 0o222 and not force:  # by its mode: root too
+                raise BtsynthError(f"{out}: is read-only; --force replaces it")
+        parent = out.resolve().parent if not out.is_symlink() else \
+            Path(os.path.realpath(out)).parent
+        if not parent.is_dir():
+            raise BtsynthError(f"{out}: cannot write: no folder {parent}")
+        if not os.access(parent, os.W_OK | os.X_OK):
+            raise BtsynthError(f"{out}: cannot write: the folder {parent} is not writable")
+
+
 def write_bytes(path: Path, data: bytes) -> None:
-    """Write to a temporary file beside `path`, then rename: never a half-written file."""
-    path = path.resolve()
+    """Write to a temporary file beside `path`, then rename: never a half-written file,
+    and no temporary left behind (`-` writes to stdout)."""
+    if path == STDOUT:
+        sys.stdout.buffer.write(data)
+        sys.stdout.flush()
+        return
+    path = Path(os.path.realpath(path))
+    temporary: Path | None = None
     try:
         with tempfile.NamedTemporaryFile("wb", dir=path.parent, prefix=f".{path.name}.",
                                          delete=False) as handle:
-            handle.write(data)
             temporary = Path(handle.name)
+            handle.write(data)
         mask = os.umask(0)
         os.umask(mask)
         os.chmod(temporary, 0o666 & ~mask)  # a temporary file is private; the result is not
         os.replace(temporary, path)
+        temporary = None
     except OSError as error:
         raise BtsynthError(f"{path}: cannot write: {error.strerror}") from None
+    finally:
+        if temporary is not None:
+            temporary.unlink(missing_ok=True)
 
 
 def write(path: Path, text: str) -> None:

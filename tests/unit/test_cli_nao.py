@@ -281,11 +281,11 @@ def test_grade_text_and_json(wave_file: Path, capsys: pytest.CaptureFixture[str]
     assert status == 0
     assert "wave: score 5.00 / 10" in out and "TC4 no" in out
     assert 'feedback: "Wave side by side!"' in out
-    status, out, _ = run(["grade", str(wave_file), "--gesture", "wave", "--json"], capsys)
+    status, out, _ = run(["grade", str(wave_file), "--gesture", "wave", "--json", "-"], capsys)
     data = json.loads(out)
     assert data["score"] == 5.0 and data["pc"] is True and data["recognized"] == "not recognized"
     assert [tc["held"] for tc in data["tc"]] == [True, True, True, False, False, False]
-    status, out, _ = run(["grade", str(wave_file), "--gesture", "auto", "--json"], capsys)
+    status, out, _ = run(["grade", str(wave_file), "--gesture", "auto", "--json", "-"], capsys)
     data = json.loads(out)
     assert set(data["scores"]) == {"wave", "raise-one", "raise-two", "reach-out"}
     assert data["recognized"] == "not recognized"
@@ -366,7 +366,8 @@ def test_the_prompting_tree_picture_is_up_to_date(tmp_path: Path,
 @pytest.mark.parametrize("command", [
     ["study", "nao-prompting", "--participants", "11", "--seed", "0", "--out",
      "docs/nao_prompting_study"],
-    ["study", "nao-imitation", "--seed", "0", "--out", "docs/nao_imitation_study"],
+    pytest.param(["study", "nao-imitation", "--seed", "0", "--out", "docs/nao_imitation_study"],
+                 marks=pytest.mark.reproduce),  # ten pilots: 3-4 minutes, `make reproduce`
 ], ids=["nao-prompting", "nao-imitation"])
 def test_the_committed_studies_are_what_the_commands_make(command: list[str], tmp_path: Path,
                                                           monkeypatch: pytest.MonkeyPatch,

@@ -212,8 +212,8 @@ class Performance:
     duration: float
 
 
-# The variants of each gesture, from correct to approximations, with what the paper's
-# grader gives them (docs/imitation_grader.md, "partial scores").
+# The variants of each gesture, from correct to approximations, as a child makes them (what
+# a grader makes of each is not the generator's business: the tests know it).
 VARIANTS: dict[str, tuple[str, ...]] = {
     "wave": ("correct", "raise-hold", "small-wave", "two-hands", "low-wave", "none"),
     "raise-one": ("correct", "two-hands", "bent", "half", "none"),

@@ -231,8 +231,7 @@ X_RANGE = "x-range"  # raise's (D < T_x-dis)_10f
 class TC:
     """One trajectory constraint: the paper's formula, and what kind of test of a window it
     is, with its per-frame relation and the `Thresholds` fields of its frame count and its
-    upward movement (held, up).  The batch grader (below) and the live one
-    (`imitation.live`) read the same specs."""
+    upward movement (held, up); the grader below reads them."""
 
     name: str
     relation: str  # the paper's formula
@@ -386,8 +385,7 @@ def _segmented_sweeps(x: Float, valid: Bool) -> tuple[Float, Float, Float]:
     and the best sweep followed, in the same run, by a sweep back (the smaller of the two).
 
     Column by column (a window is at most 5 s: 150 columns), with exact differences of
-    joint coordinates, so that the live grader, which compares the same differences,
-    agrees to the last bit."""
+    joint coordinates."""
     m, length = x.shape
     zero = np.zeros(m)
     lo, hi = np.empty_like(x), np.empty_like(x)  # running min / max within the run
@@ -568,30 +566,6 @@ def _scores(arms: tuple[Arm, Arm], pcs: list[Bool], gaps: Bool,
                     axis=1)  # (m, 2, K)
     score, hand_of = scores(pc_w, held, gesture in TWO_HANDS)
     return score, hand_of, pc_w, held, evals
-
-
-def window_scores(frames: Frames, gesture: str, th: Thresholds = Thresholds(),
-                  period: float | None = None) -> dict[int, Float]:
-    """The score of every window of `frames` (already smoothed): window length (frames) →
-    (n - length + 1,) scores, by the window's first frame."""
-    if gesture not in SPECS:
-        raise GradeError(f"unknown gesture {gesture!r} (one of {', '.join(GESTURES)})")
-    if len(frames) == 0:
-        return {}
-    pc_of, _ = SPECS[gesture]
-    arms = (arm(frames.joints, "left"), arm(frames.joints, "right"))
-    gaps = np.concatenate([[False], np.diff(frames.t) > th.gap])
-    pcs = [pc_of(a, th) for a in arms]
-    dt = frame_period(frames, th) if period is None else period
-    out = {}
-    for length in window_lengths(len(frames), dt, th):
-
-        def view(values: npt.NDArray[np.generic], length: int = length
-                 ) -> npt.NDArray[np.generic]:
-            return sliding_window_view(values, length)
-
-        out[length] = _scores(arms, pcs, gaps, view, gesture, th)[0]
-    return out
 
 
 def window_grade(frames: Frames, gesture: str, th: Thresholds, dt: float) -> Grade:

@@ -14,8 +14,7 @@ import argparse
 from pathlib import Path
 
 from btsynth.cli.commands import Commands
-from btsynth.cli.files import read_text
-from btsynth.precision import json_text
+from btsynth.cli.files import STDOUT, read_text, write_json
 
 GESTURE_CHOICES = ("wave", "raise-one", "raise-two", "reach-out", "auto")
 
@@ -34,10 +33,10 @@ def register(commands: Commands) -> None:
     parser.add_argument("frames", type=Path, metavar="FRAMES")
     parser.add_argument("--gesture", choices=GESTURE_CHOICES, required=True,
                         help="the gesture to grade, or auto: the one graded correct, if any")
-    parser.add_argument("--json", action="store_true",
-                        help="print {\"gesture\", \"score\", \"pc\", \"tc\": [...], "
+    parser.add_argument("--json", type=Path, metavar="FILE",
+                        help="write {\"gesture\", \"score\", \"pc\", \"tc\": [...], "
                              "\"recognized\"} (with auto: the recognized gesture's fields and "
-                             "\"scores\" of all four)")
+                             "\"scores\" of all four) to FILE, or to stdout with -")
     parser.add_argument("--no-filter", action="store_true",
                         help="the frames are smoothed already: no Holt filter")
     parser.set_defaults(run=grade)
@@ -53,9 +52,9 @@ def grade(args: argparse.Namespace) -> int:
     plausible(frames)
     result = grade_frames(frames, args.gesture, holt=None if args.no_filter else
                           HoltParameters())
-    if args.json:
-        print(json_text(result.as_json()))
-    else:
+    if args.json is not None:
+        write_json(args.json, result.as_json())
+    if args.json != STDOUT:
         print(f"{args.frames}: {len(frames)} frames, {frames.t[-1] - frames.t[0]:.2f} s")
         print(result.text())
     return 0

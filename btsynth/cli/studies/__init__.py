@@ -30,6 +30,23 @@ if TYPE_CHECKING:
 MANIFEST = ".btsynth-study"
 
 
+def tree_source(parser: argparse.ArgumentParser, model: str, what: str) -> None:
+    """The options of a study that runs one compiled tree: `--tree FILE` instead of the
+    compile, its `--labels`, and the model (bundled `model` by default) with every model and
+    tree option of `compile`."""
+    from btsynth.cli.arguments import model_arguments, tree_arguments
+    from btsynth.cli.worlds import bundled
+
+    parser.add_argument("--tree", type=Path, metavar="FILE",
+                        help=f"run this {what} (.xml or .tree) instead of compiling one")
+    parser.add_argument("--labels", type=Path, metavar="FILE",
+                        help="label map for an abbreviated --tree (as for render)")
+    model_arguments(parser, positional=False, domain=bundled(model),
+                    domain_help=f"the model the {what} is compiled from (default "
+                                f"domains/{model})")
+    tree_arguments(parser)
+
+
 def compiled(args: argparse.Namespace, domain: Path, problem: Path | None = None) -> Tree:
     """The tree `btsynth compile DOMAIN` writes with the study's model options, compiled
     now (never a stale file)."""

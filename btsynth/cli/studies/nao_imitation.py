@@ -5,8 +5,9 @@ design (../shared/papers/nao_imitation.txt, §III): per child two robot sub-sess
 gestures each, all four gestures in random order, each gesture's trials (Trial1, Trial2A,
 Trial2B) as the trial-flow tree decides, in the kinematic imitation world; then the
 grader's validation pilot of §II.C (10 people x 4 gestures x 10, and everyday movements
-that are none of them), `--pilots` times (default 10; 0 leaves it out).  The tree is compiled from domains/nao_imitation.ppddl (`--domain`) through
-`bt_synth.pipeline` when the study runs; `--tree FILE` runs a given one instead.  Writes
+that are none of them), `--pilots` times (default 10; 0 leaves it out).  The tree is
+compiled from domains/nao_imitation.ppddl (`--domain`, with every model option of
+`compile`) when the study runs; `--tree FILE` runs a given one instead.  Writes
 DIR/results.json, DIR/figure.svg, DIR/figure.png and DIR/report.md.
 """
 
@@ -15,11 +16,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from btsynth.cli.arguments import model_arguments, tree_arguments
 from btsynth.cli.files import read_text
 from btsynth.cli.progress import Meter
-from btsynth.cli.studies import check_out, study_tree, write_study
-from btsynth.cli.worlds import bundled, shown
+from btsynth.cli.studies import check_out, study_tree, tree_source, write_study
+from btsynth.cli.worlds import shown
 from btsynth.errors import BtsynthError
 
 MODEL = "nao_imitation.ppddl"
@@ -43,18 +43,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--pilots", type=count, default=10, metavar="K",
                         help="runs of the grader's validation pilot (§II.C), each with "
                              "participants of its own, with negatives (default 10; 0: none)")
-    parser.add_argument("--tree", type=Path, metavar="FILE",
-                        help="run this trial-flow tree (.xml or .tree) instead of compiling "
-                             "one")
-    parser.add_argument("--labels", type=Path, metavar="FILE",
-                        help="label map for an abbreviated --tree (as for render)")
     parser.add_argument("--world", type=Path, metavar="FILE",
                         help="TOML merged over the documented NAO imitation world "
                              "(bt_runtime/mocks/imitation/world.toml)")
-    model_arguments(parser, positional=False, domain=bundled(MODEL),
-                    domain_help="the model the trial-flow tree is compiled from (default "
-                                "domains/nao_imitation.ppddl)")
-    tree_arguments(parser)
+    tree_source(parser, MODEL, "trial-flow tree")
 
 
 def study(args: argparse.Namespace) -> int:

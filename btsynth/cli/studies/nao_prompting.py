@@ -15,10 +15,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from btsynth.cli.arguments import model_arguments, positive, tree_arguments
+from btsynth.cli.arguments import positive
 from btsynth.cli.files import read_text, read_tree
 from btsynth.cli.progress import Meter
-from btsynth.cli.studies import check_out, study_tree, write_study
+from btsynth.cli.studies import check_out, study_tree, tree_source, write_study
 from btsynth.cli.worlds import bundled, shown
 
 MODEL = "nao_prompting.ppddl"
@@ -28,20 +28,12 @@ SESSION = "nao_prompting_session.xml"
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--participants", type=positive(int), default=11, metavar="N",
                         help="simulated children (default 11, as the paper)")
-    parser.add_argument("--tree", type=Path, metavar="FILE",
-                        help="run this prompting tree (.xml or .tree) instead of compiling "
-                             "one")
-    parser.add_argument("--labels", type=Path, metavar="FILE",
-                        help="label map for an abbreviated --tree (as for render)")
     parser.add_argument("--session", type=Path, default=bundled(SESSION), metavar="FILE",
                         help="the session tree (default domains/nao_prompting_session.xml)")
     parser.add_argument("--world", type=Path, metavar="FILE",
                         help="TOML merged over the documented NAO prompting world "
                              "(bt_runtime/mocks/nao_prompting_world.toml)")
-    model_arguments(parser, positional=False, domain=bundled(MODEL),
-                    domain_help="the model the prompting tree is compiled from (default "
-                                "domains/nao_prompting.ppddl)")
-    tree_arguments(parser)
+    tree_source(parser, MODEL, "prompting tree")
 
 
 def study(args: argparse.Namespace) -> int:

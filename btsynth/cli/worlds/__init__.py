@@ -68,6 +68,10 @@ def common(parser: argparse.ArgumentParser, *, trace: bool = True, svg: bool = T
     if svg:
         parser.add_argument("--svg", type=Path, metavar="FILE", help="draw the run (.svg)")
         parser.add_argument("--title", help="a caption above the picture")
+        parser.add_argument("--from", dest="window_from", type=float, metavar="S",
+                            help="draw the timeline from S seconds (default: the start)")
+        parser.add_argument("--to", dest="window_to", type=float, metavar="S",
+                            help="draw the timeline up to S seconds (default: the end)")
     if world is not None:
         parser.add_argument("--world", type=Path, metavar="FILE",
                             help=f"TOML merged key by key over the documented {world}")

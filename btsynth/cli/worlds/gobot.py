@@ -97,7 +97,8 @@ def simulate(args: argparse.Namespace) -> int:
         title = args.title or f"{args.tree.name} in the GoBot world, seed {seed}"
         write(args.svg, run_svg(run, title, {v: k for k, v in SHORT.items()
                                              if k.startswith("(") and "-distance" not in k
-                                             and "activity" not in k}))
+                                             and "activity" not in k},
+                                start=args.window_from, end=args.window_to))
     return 0
 
 

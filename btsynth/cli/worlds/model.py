@@ -103,7 +103,8 @@ def simulate(args: argparse.Namespace) -> int:
     if args.svg:
         from bt_runtime.timeline import timeline
         write(args.svg, timeline(steps, args.title or f"{args.tree.name} in the world of "
-                                                      f"{args.domain.name}, seed {args.seed}"))
+                                                      f"{args.domain.name}, seed {args.seed}",
+                                 start=args.window_from, end=args.window_to))
     return 0
 
 

@@ -74,7 +74,8 @@ def simulate(args: argparse.Namespace) -> int:
         if args.svg.suffix.lower() != ".svg":
             raise BtsynthError(f"{args.svg}: the timeline is an .svg file")
         from bt_runtime.timeline import timeline
-        write(args.svg, timeline(steps, args.title or "NAO prompting session"))
+        write(args.svg, timeline(steps, args.title or "NAO prompting session",
+                                 start=args.window_from, end=args.window_to))
     return 0
 
 

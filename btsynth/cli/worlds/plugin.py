@@ -146,6 +146,7 @@ def simulate(args: argparse.Namespace) -> int:
     if args.svg:
         from bt_runtime.timeline import timeline
         write(args.svg, timeline(steps, args.title or f"{args.tree.name} in {spec}, "
-                                                      f"seed {args.seed}"))
+                                                      f"seed {args.seed}",
+                                 start=args.window_from, end=args.window_to))
     return 0
 

@@ -64,5 +64,6 @@ def simulate(args: argparse.Namespace) -> int:
     if args.svg:
         if args.svg.suffix.lower() != ".svg":
             raise BtsynthError(f"{args.svg}: the timeline is an .svg file")
-        write(args.svg, timeline(steps, args.title or ""))
+        write(args.svg, timeline(steps, args.title or "",
+                                 start=args.window_from, end=args.window_to))
     return 0

@@ -199,12 +199,12 @@ def simulate_child(prompting: str, session: str, **options: Any) -> dict[str, An
 @pytest.fixture(scope="module")
 def recorded() -> dict[str, object]:
     return simulate_child(PROMPTING_TEXT, SESSION_TEXT, profile=Profile(2, 3),
-                              seed=11, first_mode="explore", first_screen="right")
+                              seed=13, first_mode="explore", first_screen="right")
 
 
 def test_the_same_seed_gives_the_same_log_byte_for_byte(recorded: dict[str, object]) -> None:
     again = simulate_child(PROMPTING_TEXT, SESSION_TEXT, profile=Profile(2, 3),
-                               seed=11, first_mode="explore", first_screen="right")
+                               seed=13, first_mode="explore", first_screen="right")
     assert json.dumps(again) == json.dumps(recorded)
     other = simulate_child(PROMPTING_TEXT, SESSION_TEXT, profile=Profile(2, 3),
                                seed=12, first_mode="explore", first_screen="right",

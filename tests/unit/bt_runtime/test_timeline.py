@@ -54,7 +54,7 @@ def test_a_window_draws_part_of_a_run() -> None:
 def test_the_nao_prompting_session_timeline_is_under_2_mb(tmp_path: Path) -> None:
     root = Path(__file__).resolve().parents[3]
     out = tmp_path / "session.svg"
-    assert cli.main(["simulate", str(root / "docs" / "nao_prompting.xml"), "--mock",
-                     "nao-prompting", "--svg", str(out)]) == 0
+    assert cli.main(["simulate", "nao-prompting", str(root / "docs" / "nao_prompting.xml"),
+                     "--svg", str(out)]) == 0
     assert out.stat().st_size < 2_000_000
     assert width(out.read_text()) <= MAX_WIDTH
