@@ -28,7 +28,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from bt_runtime.mocks.aba import load_world, sessions  # noqa: E402
-from bt_study.aba import Compiler, samples, split  # noqa: E402
+from bt_study.aba import samples, split  # noqa: E402
+from bt_study.models import Compiler  # noqa: E402
 from bt_synth import fit  # noqa: E402
 from bt_synth.options import Options  # noqa: E402
 

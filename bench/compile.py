@@ -38,7 +38,6 @@ def stages(domain: Domain, problem: Problem | None, semantics: str = "default",
     options = Options(semantics=SEMANTICS[semantics], states=StateSpace(states),
                       max_states=max_states, terminal=terminal)
     run = pipeline.run(domain, problem, options)
-    assert run.grounding is not None and run.mdp is not None and run.synthesis is not None
     seconds = run.seconds
     times = {"ground": seconds["check"] + seconds["ground"], "mdp": seconds["mdp"],
              "solve": seconds["solve"], "tree": seconds["simplify+tree"],

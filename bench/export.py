@@ -55,7 +55,6 @@ def built(definitions: Sequence[object], states: StateSpace) -> tuple[MDP, float
     started = time.perf_counter()
     result = pipeline.run(domain, problem, Options(states=states, max_states=2**21),
                           until=pipeline.Stage.MDP)
-    assert result.mdp is not None
     return result.mdp, time.perf_counter() - started
 
 

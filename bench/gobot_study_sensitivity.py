@@ -171,7 +171,6 @@ def trees() -> dict[str, Tree]:
 
 def _synthesized(domain: Any, problem: Any) -> Tree:
     synthesis = pipeline.run(domain, problem).synthesis
-    assert synthesis is not None
     return synthesis.tree
 
 

@@ -47,7 +47,7 @@ MODELS = {"GoBot": ROOT / "domains" / "gobot.ppddl",
 BTSYNTH = Path(sys.executable).with_name("btsynth")
 
 
-def solved(path: Path, options: Options = Options()) -> tuple[pipeline.Run, dict[str, str]]:
+def solved(path: Path, options: Options = Options()) -> tuple[pipeline.Solved, dict[str, str]]:
     library = Library(Files())
     resolved = library.model(str(path), None)
     run = pipeline.run(resolved.domain, resolved.problem, options, until=pipeline.Stage.SOLVE)
@@ -69,11 +69,10 @@ def command(args: list[str]) -> float:
     return time.perf_counter() - started
 
 
-def draw(run: pipeline.Run, n: int, rng: np.random.Generator) -> list[fit.Transition]:
+def draw(run: pipeline.Built, n: int, rng: np.random.Generator) -> list[fit.Transition]:
     """`n` transitions from the model's own numbers, drawn a distinct (action, state) at a
     time."""
     g, m = run.grounding, run.mdp
-    assert g is not None and m is not None
     catalogue = Catalogue(g)
     pairs = np.argwhere(m.selectable & ~m.terminal)
     picks = rng.integers(len(pairs), size=n)
@@ -104,7 +103,6 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for name, path in MODELS.items():
             run, texts = solved(path)
-            assert run.mdp is not None
             plain, result = best(args.repeat, lambda: sensitivity.sensitivity(run, texts))
             checked, verified = best(1, lambda: sensitivity.sensitivity(run, texts, verify=True))
             assert isinstance(result, sensitivity.Sensitivity)
@@ -123,7 +121,6 @@ def main() -> None:
                 "`btsynth fit` (10,000 as JSON lines) |", "|---|---|---|---|---|---|"]
         for name, path in MODELS.items():
             run, texts = solved(path)
-            assert run.grounding is not None
             for n in sizes:
                 transitions = draw(run, n, np.random.default_rng(1))
                 seconds, result = best(args.repeat,

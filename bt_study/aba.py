@@ -35,7 +35,7 @@ from __future__ import annotations
 import re
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -45,13 +45,9 @@ from bt_runtime.mocks.table import TableWorld
 from bt_runtime.spec import Tree
 from bt_runtime.world import simulate
 from bt_study.errors import StudyError
-from bt_synth import fit as fitting
-from bt_synth import pipeline
+from bt_study.models import Compiler, Model
 from bt_synth.fit import Fit, Transition
-from bt_synth.options import Options
-from bt_synth.pipeline import Run, Stage
-from ppddl.ast import Domain, FluentValue, Problem
-from ppddl.parser import parse
+from ppddl.ast import FluentValue
 from ppddl.printer import print_effect
 
 PAPER_ACCURACY = 0.4348
@@ -107,71 +103,6 @@ class Sample:
         return {"true_atoms": list(self.true_atoms), "action": self.action,
                 "next_true_atoms": list(self.next_true_atoms), "session": self.session,
                 "last": self.last, "said": self.said, "target": self.target}
-
-
-@dataclass(frozen=True)
-class Model:
-    """The model's text and its compiled form: the run up to the tree, and the tree."""
-
-    text: str
-    run: Run
-    tree: Tree
-    reused: bool  # the written model's tree, the optimal action sets being the same
-
-
-@dataclass
-class Compiler:
-    """Compiles the written model once and refit versions of it (mutable: a cache)."""
-
-    text: str
-    path: str
-    options: Options
-    progress: pipeline.Progress | None = None
-    base: Model | None = None
-    _cache: dict[str, Model] = field(default_factory=dict)
-
-    def _parse(self, text: str) -> tuple[Domain, Problem | None]:
-        definitions = parse(text, self.path, self.options.dialect)
-        domains = [d for d in definitions if isinstance(d, Domain)]
-        problems = [d for d in definitions if isinstance(d, Problem)]
-        if len(domains) != 1 or len(problems) > 1:
-            raise StudyError(f"{self.path}: the ABA study needs one domain and its problem in "
-                             "one file")
-        return domains[0], problems[0] if problems else None
-
-    def written(self) -> Model:
-        if self.base is None:
-            domain, problem = self._parse(self.text)
-            result = pipeline.run(domain, problem, self.options, progress=self.progress)
-            assert result.synthesis is not None
-            self.base = Model(self.text, result, result.synthesis.tree, False)
-        return self.base
-
-    def compile(self, text: str) -> Model:
-        """The model of `text` (the written one with other numbers), compiled."""
-        if text == self.text:
-            return self.written()
-        if text not in self._cache:
-            base = self.written()
-            domain, problem = self._parse(text)
-            solved = pipeline.run(domain, problem, self.options, until=Stage.SOLVE)
-            assert solved.solution is not None and base.run.solution is not None
-            if solved.solution.optimal == base.run.solution.optimal:
-                model = Model(text, solved, base.tree, True)
-            else:
-                result = pipeline.run(domain, problem, self.options, progress=self.progress)
-                assert result.synthesis is not None
-                model = Model(text, result, result.synthesis.tree, False)
-            self._cache[text] = model
-        return self._cache[text]
-
-    def refit(self, training: Sequence[Sample], prior: float) -> tuple[Fit, Model]:
-        """Fit the written model's numbers to `training`, and compile the fitted text."""
-        grounding = self.written().run.grounding
-        assert grounding is not None
-        result = fitting.fit(grounding, [s.transition for s in training], prior,
-                             {self.path: self.text})
-        return result, self.compile(fitting.rewrite(self.text, self.path, result))
 
 
 # ---------------------------------------------------------------- tuples and predictors
@@ -362,12 +293,11 @@ class Arm:
 
     def as_json(self) -> dict[str, Any]:
         actual = [s.behaviour for s in self.test]
-        synthesis = self.model.run.synthesis
         return {
             "sessions": self.sessions, "train": len(self.training), "test": len(self.test),
             "refit_tree": {"reused_written_tree": self.model.reused,
                            "nodes": self.model.tree.counts()["total"],
-                           "searched": synthesis is not None and not self.model.reused},
+                           "searched": not self.model.reused},
             "scores": {name: scores(self.predicted[name], actual) for name in PREDICTORS},
             "child": errors(self.child),
             "fit": {"transitions": self.fit.transitions, "explained": self.fit.explained,
@@ -380,7 +310,7 @@ def arm(compiler: Compiler, world: World, count: int, rng: np.random.Generator,
     """Simulate `count` sessions and run the protocol on them."""
     records = [r for s in sessions(world, count, rng) for r in s]
     training, test = split(samples(records), rng, keep)
-    result, model = compiler.refit(training, prior)
+    result, model = compiler.refit([s.transition for s in training], prior)
     written = compiler.written().tree
     return Arm(count, tuple(training), tuple(test), result, model,
                predictions(model.tree, written, training, test),
@@ -446,8 +376,6 @@ def run_study(compiler: Compiler, world: World, *, sessions_count: int, seed: in
 
 def results(study: Study, world: World, domain: str) -> dict[str, Any]:
     """The study as JSON data (results.json)."""
-    solution = study.written.run.solution
-    assert solution is not None
     return {
         "study": dict(study.settings, domain=domain, world=world.as_json()),
         "paper": {"accuracy": PAPER_ACCURACY, "tuples": PAPER_TUPLES, "train": PAPER_TRAIN,

@@ -60,16 +60,15 @@ from bt_study.design import Progress, no_progress, sample_participants
 from bt_study.errors import StudyError
 from bt_study.gobot import CONTROL, COUNTS, MANUAL, MEASURES, SYNTHESIZED, run_study
 from bt_study.gobot_measures import PhaseMeasures, run_phase
+from bt_study.models import Compiler, Model
 from bt_study.stats import count_paired, describe, signed_rank, tukey_paired
 from bt_study.within import Condition
-from bt_synth import diff, pipeline
+from bt_synth import diff
 from bt_synth import fit as fitting
 from bt_synth.fit import Fit, Transition
 from bt_synth.model_numbers import Catalogue
 from bt_synth.options import Options
-from bt_synth.pipeline import Run
-from ppddl.ast import Domain, FluentValue, Problem
-from ppddl.parser import parse
+from ppddl.ast import FluentValue
 from ppddl.printer import print_effect
 
 SESSIONS = (1, 3, 11, 30)
@@ -109,38 +108,6 @@ def refit_name(n: int) -> str:
 
 
 # ---------------------------------------------------------------- the model, compiled
-
-
-@dataclass(frozen=True)
-class Model:
-    """A model's text and its compile: the pipeline's run and the tree."""
-
-    text: str
-    run: Run
-    tree: Tree
-
-    @property
-    def xml(self) -> str:
-        return to_xml(self.tree)
-
-    @property
-    def nodes(self) -> int:
-        return self.tree.counts()["total"]
-
-
-def compile_text(text: str, path: str, options: Options = Options()) -> Model:
-    """Parse `text` (a domain and, optionally, its problem in one file) and compile it
-    through `bt_synth.pipeline` as `btsynth compile` does."""
-    definitions = parse(text, path, options.dialect)
-    domains = [d for d in definitions if isinstance(d, Domain)]
-    problems = [d for d in definitions if isinstance(d, Problem)]
-    if len(domains) != 1 or len(problems) > 1:
-        raise StudyError(f"{path}: the GoBot loop needs one domain (and at most one problem) "
-                         "in one file, to rewrite its numbers in place")
-    result = pipeline.run(domains[0], problems[0] if problems else None, options)
-    if result.synthesis is None:
-        raise StudyError(f"{path}: the pipeline built no tree")
-    return Model(text, result, result.synthesis.tree)
 
 
 # ---------------------------------------------------------------- decisions in a log
@@ -338,7 +305,6 @@ def structure(sample: Sample, model: Model) -> list[dict[str, Any]]:
     """Per (state, action) of the sample: its decisions, the share the written model can
     explain (successors its outcomes reach), and the world's successor distribution."""
     mdp = model.run.mdp
-    assert mdp is not None
     index = {frozenset(mdp.true_atoms(s)): s for s in range(mdp.n_states)}
     actions = {x.text: i for i, x in enumerate(mdp.grounding.actions)}
     rows = []
@@ -364,7 +330,6 @@ def structure(sample: Sample, model: Model) -> list[dict[str, Any]]:
 def contexts(model: Model) -> dict[int, list[str]]:
     """Node index → the (state, action) pairs whose outcomes it decides, as `SP·S F`."""
     mdp, grounding = model.run.mdp, model.run.grounding
-    assert mdp is not None and grounding is not None
     catalogue = Catalogue(grounding)
     found: dict[int, list[str]] = {}
     for a, action in enumerate(grounding.actions):
@@ -393,7 +358,6 @@ def _state(row: Mapping[str, object]) -> str:
 def coverage(model: Model, trees: Mapping[str, Tree]) -> dict[str, Any]:
     """Which (state, action) pairs each tree takes, and so which nodes its data informs."""
     mdp, solution = model.run.mdp, model.run.solution
-    assert mdp is not None and solution is not None
     where = contexts(model)
     pairs = {name: {f"{s} {a}" for s, a in policy_of(t, mdp, solution).items()
                     if a is not None} for name, t in trees.items()}
@@ -456,7 +420,6 @@ def expected_approach(model: Model, played: Played) -> float | None:
     set beside what the world gave (`Played.approach`).  Pairs outside the model are
     skipped."""
     mdp = model.run.mdp
-    assert mdp is not None
     atoms = [frozenset(mdp.true_atoms(s)) for s in range(mdp.n_states)]
     index = {state: s for s, state in enumerate(atoms)}
     actions = {x.text: a for a, x in enumerate(mdp.grounding.actions)}
@@ -555,11 +518,9 @@ class Refit:
 def refit(written: Model, path: str, transitions: Sequence[Transition], prior: float,
           sessions: int, options: Options = Options()) -> Refit:
     """Fit the written model's numbers to `transitions`, rewrite them in place, compile."""
-    grounding = written.run.grounding
-    assert grounding is not None
-    found = fitting.fit(grounding, transitions, prior, {path: written.text})
-    text = fitting.rewrite(written.text, path, found)
-    return Refit(sessions, len(transitions), found, compile_text(text, path, options))
+    found, model = Compiler(written.text, path, options, base=written).refit(transitions,
+                                                                            prior)
+    return Refit(sessions, len(transitions), found, model)
 
 
 def branches(found: Fit, world: Mapping[str, Fit], where: Mapping[int, list[str]],
@@ -689,7 +650,8 @@ def run_loop(written: Model, manual: Tree, world: World, settings: Settings, pat
     # 2. the refits, and the trees of the world's numbers
     models = [refit(written, path, [t for s in sessions[:n] for t in s.transitions],
                     settings.prior, n) for n in settings.sessions]
-    limit = {key: compile_text(fitting.rewrite(written.text, path, samples[name].fit), path)
+    compiler = Compiler(written.text, path, base=written)
+    limit = {key: compiler.compile(fitting.rewrite(written.text, path, samples[name].fit))
              for key, name in SAMPLES.items()}
     where = contexts(written)
     cover = coverage(written, {MANUAL: manual, SYNTHESIZED: sbt})
@@ -742,7 +704,6 @@ def world_samples(written: Model, trees: Mapping[str, Tree | None], world: World
                   settings: Settings, tick: Tick) -> dict[str, Sample]:
     """The world's two large samples (the seed's streams 3 and 4), each fitted."""
     grounding = written.run.grounding
-    assert grounding is not None
     seconds, hz = settings.seconds, settings.hz
     study = tuple(t for s in record_sessions(trees, world, settings.world_sessions,
                                              _stream(settings.seed, WORLD), seconds, hz,
@@ -798,7 +759,6 @@ def _held_json(played: Mapping[str, Sequence[Played]], names: Sequence[str],
 
 def _node_at(model: Model, index: int) -> str:
     grounding = model.run.grounding
-    assert grounding is not None
     node = Catalogue(grounding).nodes[index]
     return f"{node.span.line}:{node.span.column}"
 
@@ -815,11 +775,9 @@ def _tree_json(model: Model, written: Model, under: Model) -> dict[str, Any]:
     """The refit tree against the S-BT: size, edit distance, the action in each state, and
     both trees' values under `model` (the refit model) and `under` (the explored one)."""
     mdp, solution = model.run.mdp, model.run.solution
-    assert mdp is not None and solution is not None
     distance, _ = diff.edit_distance(written.tree.root, model.tree.root)
     own = diff.behaviour(written.tree, model.tree, mdp, solution)
     emdp, esolution = under.run.mdp, under.run.solution
-    assert emdp is not None and esolution is not None
     other = diff.behaviour(written.tree, model.tree, emdp, esolution)
     states = [{"state": _state(r), "sbt": r["a"], "refit": r["b"],
                "changed": r["a"] != r["b"], "sbt_optimal": r["a_optimal"],

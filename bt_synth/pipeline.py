@@ -12,13 +12,14 @@ different MDP than another from the same options (DESIGN.md §1).  `report` is t
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from enum import Enum
-from typing import Protocol
+from typing import Any, Literal, Protocol, overload
 
 from bt_runtime.spec import model_id
 from bt_synth import build, ground, mdp, solve
 from bt_synth.build import Synthesis
+from bt_synth.errors import ModelError
 from bt_synth.ground import Grounding
 from bt_synth.mdp import MDP
 from bt_synth.options import Options
@@ -26,6 +27,7 @@ from bt_synth.solve import Solution
 from ppddl.ast import Domain, Problem
 from ppddl.check import load
 from ppddl.errors import Diagnostic
+from ppddl.parser import parse
 
 
 class Stage(Enum):
@@ -63,23 +65,45 @@ class Model:
     warnings: tuple[Diagnostic, ...]
 
 
-@dataclass(frozen=True)
-class Run:
-    """The value of every stage that ran, and the wall time of each (for the summaries;
-    never in a file, so that the same input gives the same output)."""
+@dataclass(frozen=True, kw_only=True)
+class Checked:
+    """The value of every stage that ran, one type per stop point (`Grounded`, `Built`,
+    `Solved`, `Compiled`: each has the fields of the one before), and the wall time of each
+    stage (for the summaries; never in a file, so that the same input gives the same
+    output)."""
 
     options: Options
     model: Model
-    grounding: Grounding | None = None
-    mdp: MDP | None = None
-    solution: Solution | None = None
-    synthesis: Synthesis | None = None
-    seconds: dict[str, float] = field(default_factory=dict)
+    seconds: dict[str, float]
 
     @property
     def tree_id(self) -> str:
         """The BehaviorTree ID of the synthesized tree: the domain's name, as a model ID."""
         return model_id(self.model.domain.name)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Grounded(Checked):
+    grounding: Grounding
+
+
+@dataclass(frozen=True, kw_only=True)
+class Built(Grounded):
+    mdp: MDP
+
+
+@dataclass(frozen=True, kw_only=True)
+class Solved(Built):
+    solution: Solution
+
+
+@dataclass(frozen=True, kw_only=True)
+class Compiled(Solved):
+    synthesis: Synthesis
+
+
+Run = Checked
+"""A run stopped anywhere: narrow it (`isinstance(run, Solved)`) to read a later stage."""
 
 
 def check(domain: Domain, problem: Problem | None, options: Options) -> Model:
@@ -89,51 +113,97 @@ def check(domain: Domain, problem: Problem | None, options: Options) -> Model:
     return Model(domain, problem, tuple(load(domain, problem, options.dialect)))
 
 
+@overload
+def run(domain: Domain, problem: Problem | None, options: Options = ..., *,
+        until: Literal[Stage.CHECK], progress: Progress | None = ...) -> Checked: ...
+@overload
+def run(domain: Domain, problem: Problem | None, options: Options = ..., *,
+        until: Literal[Stage.GROUND], progress: Progress | None = ...) -> Grounded: ...
+@overload
+def run(domain: Domain, problem: Problem | None, options: Options = ..., *,
+        until: Literal[Stage.MDP], progress: Progress | None = ...) -> Built: ...
+@overload
+def run(domain: Domain, problem: Problem | None, options: Options = ..., *,
+        until: Literal[Stage.SOLVE], progress: Progress | None = ...) -> Solved: ...
+@overload
+def run(domain: Domain, problem: Problem | None, options: Options = ..., *,
+        until: Literal[Stage.TREE] = ..., progress: Progress | None = ...) -> Compiled: ...
+@overload
+def run(domain: Domain, problem: Problem | None, options: Options = ..., *,
+        until: Stage, progress: Progress | None = ...) -> Checked: ...
+
+
 def run(domain: Domain, problem: Problem | None, options: Options = Options(), *,
-        until: Stage = Stage.TREE, progress: Progress | None = None) -> Run:
-    """Run the stages from the check up to `until` (inclusive)."""
+        until: Stage = Stage.TREE, progress: Progress | None = None) -> Checked:
+    """Run the stages from the check up to `until` (inclusive); the result's type is the
+    stop point's."""
     clock = _Clock()
     model = check(domain, problem, options)
-    result = Run(options, model, seconds=clock.seconds)
+    checked = Checked(options=options, model=model, seconds=clock.seconds)
     clock.lap("check")
     if until is Stage.CHECK:
-        return result
+        return checked
     grounding = ground.ground(model.domain, model.problem, options)
     clock.lap("ground")
-    result = replace(result, grounding=grounding)
+    grounded = Grounded(**_fields(checked), grounding=grounding)
     if until is Stage.GROUND:
-        return result
-    built = mdp.build(grounding, options.states, options.max_states,
-                      progress.states if progress else None)
+        return grounded
+    built_mdp = mdp.build(grounding, options.states, options.max_states,
+                          progress.states if progress else None)
     _done(progress)
     clock.lap("mdp")
-    result = replace(result, mdp=built)
+    built = Built(**_fields(grounded), mdp=built_mdp)
     if until is Stage.MDP:
-        return result
-    solution = solve.solve(built, options.discount, options.epsilon, options.solver,
+        return built
+    solution = solve.solve(built_mdp, options.discount, options.epsilon, options.solver,
                            progress.sweep if progress else None)
     _done(progress)
     clock.lap("solve")
-    result = replace(result, solution=solution)
+    solved = Solved(**_fields(built), solution=solution)
     if until is Stage.SOLVE:
-        return result
-    synthesis = build.synthesize(built, solution, ties=options.ties, reorder=options.reorder,
-                                 tree_id=result.tree_id, budget=options.orders,
-                                 reactive=options.reactive, terminal=options.terminal,
-                                 groups=options.groups,
+        return solved
+    synthesis = build.synthesize(built_mdp, solution, ties=options.ties,
+                                 reorder=options.reorder, tree_id=checked.tree_id,
+                                 budget=options.orders, reactive=options.reactive,
+                                 terminal=options.terminal, groups=options.groups,
                                  progress=progress.orders if progress else None)
     _done(progress)
     clock.seconds["simplify+tree"] = synthesis.seconds["search"]
     clock.seconds["verify"] = synthesis.seconds["verify"]
-    return replace(result, synthesis=synthesis)
+    return Compiled(**_fields(solved), synthesis=synthesis)
 
 
-def report(result: Run) -> dict[str, object]:
+@overload
+def compile_text(text: str, path: str, options: Options = ..., *,
+                 until: Literal[Stage.SOLVE], progress: Progress | None = ...) -> Solved: ...
+@overload
+def compile_text(text: str, path: str, options: Options = ..., *,
+                 until: Literal[Stage.TREE] = ..., progress: Progress | None = ...
+                 ) -> Compiled: ...
+
+
+def compile_text(text: str, path: str, options: Options = Options(), *,
+                 until: Stage = Stage.TREE, progress: Progress | None = None) -> Checked:
+    """`run` on the text of one model file: a domain and, optionally, its problem (a study's
+    written model, or a refit of it).  A text with more or none is a `ModelError`."""
+    definitions = parse(text, path, options.dialect)
+    domains = [d for d in definitions if isinstance(d, Domain)]
+    problems = [d for d in definitions if isinstance(d, Problem)]
+    if len(domains) != 1 or len(problems) > 1:
+        raise ModelError(f"{path}: give one domain and at most one problem in one file "
+                         f"(found {len(domains)} domains, {len(problems)} problems)")
+    return run(domains[0], problems[0] if problems else None, options, until=until,
+               progress=progress)
+
+
+def _fields(stage: Checked) -> dict[str, Any]:
+    return {f.name: getattr(stage, f.name) for f in fields(stage)}
+
+
+def report(result: Compiled) -> dict[str, object]:
     """The compile report: the policy table (`solve --json`), the tree's size and shape,
     the states whose tie was used, what the tree assumes and which goal mode applied.
     No timings: the same input gives a byte-identical report."""
-    if result.mdp is None or result.solution is None or result.synthesis is None:
-        raise ValueError("report() needs a run up to Stage.TREE")
     built, synthesis = result.mdp, result.synthesis
     data = solve.policy_table(built, result.solution)
     data.update({

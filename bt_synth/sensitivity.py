@@ -80,7 +80,7 @@ class Sensitivity:
                 "notes": list(self.notes)}
 
 
-def sensitivity(run: pipeline.Run, texts: Mapping[str, str] | None = None, *,
+def sensitivity(run: pipeline.Solved, texts: Mapping[str, str] | None = None, *,
                 verify: bool = False, only: Callable[[Number], bool] | None = None,
                 progress: Callable[[int, int, str], None] | None = None) -> Sensitivity:
     """The interval of every number of `run`'s model (a run up to `Stage.SOLVE`).
@@ -90,8 +90,6 @@ def sensitivity(run: pipeline.Run, texts: Mapping[str, str] | None = None, *,
     `only` picks the numbers to analyse (default: all); `progress(done, total, label)`
     hears of each number done.
     """
-    if run.mdp is None or run.solution is None or run.grounding is None:
-        raise ValueError("sensitivity() needs a run up to Stage.SOLVE")
     catalogue = Catalogue(run.grounding, texts)
     analysis = Analysis(catalogue, run.mdp, run.solution)
     numbers = [n for n in catalogue.numbers if only is None or only(n)]
@@ -189,12 +187,10 @@ def _rebuild(node: Any, change: Callable[[object], object | None]) -> Any:
 # ---------------------------------------------------------------- verification
 
 
-def check(run: pipeline.Run, interval: Interval) -> bool:
+def check(run: pipeline.Solved, interval: Interval) -> bool:
     """Re-solve the moved model with `pipeline.run`: just inside each end π stays optimal,
     just outside its action at the reported state is no longer optimal and the reported
     one is."""
-    if run.solution is None or run.mdp is None:
-        raise ValueError("check() needs a run up to Stage.SOLVE")
     number = interval.number
     theta = float(number.value)
     scale = 1.0 if number.kind == "probability" else max(1.0, abs(theta))
@@ -216,16 +212,14 @@ def check(run: pipeline.Run, interval: Interval) -> bool:
     return ok
 
 
-def solve_moved(run: pipeline.Run, number: Number, value: float) -> pipeline.Run:
+def solve_moved(run: pipeline.Solved, number: Number, value: float) -> pipeline.Solved:
     """`run`'s model re-solved with `number` at `value` (exactly that binary fraction)."""
     domain, problem = moved(run.model.domain, run.model.problem, number, Fraction(value))
     return pipeline.run(domain, problem, run.options, until=pipeline.Stage.SOLVE)
 
 
-def _keeps(run: pipeline.Run, number: Number, value: float) -> bool:
-    assert run.mdp is not None and run.solution is not None
+def _keeps(run: pipeline.Solved, number: Number, value: float) -> bool:
     again = solve_moved(run, number, value)
-    assert again.mdp is not None and again.solution is not None
     where = {s: i for i, s in enumerate(again.mdp.states)}
     for i, s in enumerate(run.mdp.states):
         a = int(run.solution.policy[i])
@@ -235,9 +229,8 @@ def _keeps(run: pipeline.Run, number: Number, value: float) -> bool:
     return True
 
 
-def _changes(run: pipeline.Run, number: Number, value: float, change: Change) -> bool:
+def _changes(run: pipeline.Solved, number: Number, value: float, change: Change) -> bool:
     again = solve_moved(run, number, value)
-    assert again.mdp is not None and again.solution is not None
     texts = [a.text for a in again.mdp.grounding.actions]
     for j in range(again.mdp.n_states):
         if tuple(again.mdp.true_atoms(j)) == change.state:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from bt_synth.diff import Behaviour, Edit
 from bt_synth.mdp import MDP
-from bt_synth.pipeline import Run, assumption
+from bt_synth.pipeline import Compiled, Run, assumption
 from bt_synth.solve import Solution
 
 TABLE_STATES = 64
@@ -91,11 +91,9 @@ def policy_table(mdp: MDP, solved: Solution) -> str:
     return "\n".join(lines) + "\n"
 
 
-def compiled(run: Run, time: str) -> str:
+def compiled(run: Compiled, time: str) -> str:
     """The summary `btsynth compile` prints: the model, the tree, its verification."""
     mdp, solved, synthesis = run.mdp, run.solution, run.synthesis
-    if mdp is None or solved is None or synthesis is None:
-        raise ValueError("compiled() needs a run up to Stage.TREE")
     g = mdp.grounding
     acting = int((solved.policy >= 0).sum())
     lines = [f"{_name(run)}: {mdp.n_states:,} states ({mdp.mode.value}), {len(g.actions)} "

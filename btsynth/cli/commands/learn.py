@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 from btsynth.cli.arguments import model_arguments, positive
 from btsynth.cli.commands import Commands
-from btsynth.cli.commands.model import need, run_model
+from btsynth.cli.commands.model import run_model
 from btsynth.cli.files import PPDDL_SUFFIXES, read_text, write, write_bytes, write_json
 from btsynth.cli.progress import Meter
 from btsynth.errors import BtsynthError
@@ -85,7 +85,7 @@ def fit(args: argparse.Namespace) -> int:
     if not transitions:
         raise BtsynthError("the logs hold no transition (a state, one action, the next state)")
     texts = _texts(result)
-    fitted = fitting.fit(need(result.grounding), transitions, args.prior, texts)
+    fitted = fitting.fit(result.grounding, transitions, args.prior, texts)
     sys.stdout.write(f"read {len(transitions)} transitions from {len(logs)} "
                      f"log{'s' if len(logs) > 1 else ''}"
                      + (" (left out: " + ", ".join(f"{n} {k}" for k, n in sorted(skipped.items()))

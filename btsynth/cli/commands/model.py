@@ -6,7 +6,7 @@ import argparse
 import sys
 import time
 from pathlib import Path
-from typing import TYPE_CHECKING, TypeVar
+from typing import TYPE_CHECKING, Literal, overload
 
 from btsynth.cli.arguments import model_arguments, options_of, tree_arguments
 from btsynth.cli.commands import Commands
@@ -15,9 +15,8 @@ from btsynth.cli.progress import Meter
 from btsynth.errors import BtsynthError
 
 if TYPE_CHECKING:
-    from bt_synth.pipeline import Run, Stage
+    from bt_synth.pipeline import Compiled, Grounded, Run, Solved, Stage
 
-T = TypeVar("T")
 OBJECTIVE_CHECK_STATES = 100_000
 """`solve` also solves under the other objective (γ = 1 or 0.96) up to this many states."""
 
@@ -65,6 +64,20 @@ def register(commands: Commands) -> None:
     compile_parser.set_defaults(run=compile_)
 
 
+@overload
+def run_model(args: argparse.Namespace, until: Literal[Stage.GROUND], domain: Path,
+              problem: Path | None) -> tuple[Grounded, str]: ...
+@overload
+def run_model(args: argparse.Namespace, until: Literal[Stage.SOLVE], domain: Path,
+              problem: Path | None) -> tuple[Solved, str]: ...
+@overload
+def run_model(args: argparse.Namespace, until: Literal[Stage.TREE], domain: Path,
+              problem: Path | None) -> tuple[Compiled, str]: ...
+@overload
+def run_model(args: argparse.Namespace, until: Stage, domain: Path, problem: Path | None
+              ) -> tuple[Run, str]: ...
+
+
 def run_model(args: argparse.Namespace, until: Stage, domain: Path, problem: Path | None
               ) -> tuple[Run, str]:
     """Find the model's files, then run the pipeline on it up to `until`; return the run
@@ -97,13 +110,6 @@ def run_model(args: argparse.Namespace, until: Stage, domain: Path, problem: Pat
     return result, timing({"parse": parsed, **result.seconds})
 
 
-def need(value: T | None) -> T:
-    """A stage's value that `pipeline.run(…, until=…)` was asked for."""
-    if value is None:
-        raise BtsynthError("internal error: a stage did not run")
-    return value
-
-
 def stage(name: str | None, default: Stage) -> Stage:
     from bt_synth.pipeline import Stage
     return {"ground": Stage.GROUND, "mdp": Stage.MDP}.get(name or "", default)
@@ -111,16 +117,17 @@ def stage(name: str | None, default: Stage) -> Stage:
 
 def solve(args: argparse.Namespace) -> int:
     from bt_synth import ground, mdp, solve, summary
-    from bt_synth.pipeline import Stage
+    from bt_synth.pipeline import Built, Grounded, Solved, Stage
     _check_exports(args)
     result, time_line = run_model(args, stage(args.stop_after, Stage.SOLVE), args.domain,
-                             args.problem)
-    if args.stop_after == "ground":
-        sys.stdout.write(ground.describe(need(result.grounding)))
-    elif args.stop_after == "mdp":
-        sys.stdout.write(mdp.describe(need(result.mdp)))
+                                  args.problem)
+    if not isinstance(result, Built):
+        if isinstance(result, Grounded):
+            sys.stdout.write(ground.describe(result.grounding))
+    elif not isinstance(result, Solved):
+        sys.stdout.write(mdp.describe(result.mdp))
     else:
-        model, solution = need(result.mdp), need(result.solution)
+        model, solution = result.mdp, result.solution
         other = None
         if not model.semantics.toolbox_policy and model.n_states <= OBJECTIVE_CHECK_STATES:
             other = solve.other_objective(model, solution)
@@ -145,12 +152,14 @@ def _check_exports(args: argparse.Namespace) -> None:
 
 def _write_exports(args: argparse.Namespace, result: Run) -> None:
     from bt_synth.export import PRISM_LARGE, Flavour, choices, export
-    if not args.export:
+    from bt_synth.pipeline import Built, Solved
+    if not args.export or not isinstance(result, Built):
         return
-    model = need(result.mdp)
+    model = result.mdp
+    solution = result.solution if isinstance(result, Solved) else None
     for path in args.export:
         write_bytes(path, export(model, result.options.discount, path.suffix,
-                                 flavour=Flavour(args.export_for), solution=result.solution))
+                                 flavour=Flavour(args.export_for), solution=solution))
         print(f"wrote {path}", file=sys.stderr if args.stop_after else sys.stdout)
         if path.suffix.lower() == ".prism" and choices(model) > PRISM_LARGE:
             print(f"note: {path} has {choices(model):,} commands, one per state and action; "
@@ -164,17 +173,17 @@ def compile_(args: argparse.Namespace) -> int:
     from bt_synth import build, ground, mdp, pipeline, summary
     if args.stop_after is None and args.output is None and args.report is None:
         raise BtsynthError("name the tree file with -o OUT (or a --report FILE)")
-    result, time_line = run_model(args, stage(args.stop_after, pipeline.Stage.TREE), args.domain,
-                             args.problem)
-    if args.stop_after == "ground":
-        sys.stdout.write(ground.describe(need(result.grounding)))
+    result, time_line = run_model(args, stage(args.stop_after, pipeline.Stage.TREE),
+                                  args.domain, args.problem)
+    if not isinstance(result, pipeline.Compiled):
+        if isinstance(result, pipeline.Built):
+            sys.stdout.write(mdp.describe(result.mdp))
+        elif isinstance(result, pipeline.Grounded):
+            sys.stdout.write(ground.describe(result.grounding))
         return 0
-    if args.stop_after == "mdp":
-        sys.stdout.write(mdp.describe(need(result.mdp)))
-        return 0
-    synthesis = need(result.synthesis)
+    synthesis = result.synthesis
     if args.stop_after == "simplify":
-        sys.stdout.write(build.describe(need(result.mdp), synthesis))
+        sys.stdout.write(build.describe(result.mdp, synthesis))
         return 0
     if args.stop_after == "tree":
         sys.stdout.write(to_tree_text(synthesis.tree))

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from btsynth.cli.arguments import model_arguments
 from btsynth.cli.commands import Commands
-from btsynth.cli.commands.model import need, run_model
+from btsynth.cli.commands.model import run_model
 from btsynth.cli.files import read_labels, read_tree, write, write_json, write_picture
 from btsynth.errors import BtsynthError
 
@@ -150,8 +150,8 @@ def diff(args: argparse.Namespace) -> int:
         for tree, path in ((a, args.a), (b, args.b)):
             check_one_tick(tree.root, str(path))
         solved, _ = run_model(args, Stage.SOLVE, args.domain, args.problem)
-        model = need(solved.mdp)
-        found = diff.behaviour(a, b, model, need(solved.solution))
+        model = solved.mdp
+        found = diff.behaviour(a, b, model, solved.solution)
         sys.stdout.write(summary.behaviour(found, model, args.only_differences))
         result["behaviour"] = found.as_json()
     elif args.problem is not None:

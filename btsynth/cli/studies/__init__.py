@@ -51,10 +51,10 @@ def compiled(args: argparse.Namespace, domain: Path, problem: Path | None = None
     """The tree `btsynth compile DOMAIN` writes with the study's model options, compiled
     now (never a stale file)."""
     from bt_synth.pipeline import Stage
-    from btsynth.cli.commands.model import need, run_model
+    from btsynth.cli.commands.model import run_model
 
     result, _ = run_model(args, Stage.TREE, domain, problem)
-    return need(result.synthesis).tree
+    return result.synthesis.tree
 
 
 def study_tree(args: argparse.Namespace, tree: Path | None, labels: Path | None,

@@ -53,8 +53,9 @@ def study(args: argparse.Namespace) -> int:
     """Run the study, write its files, and print the accuracies."""
     from bt_runtime.mocks.aba import load_world
     from bt_runtime.spec import to_xml
-    from bt_study.aba import Compiler, results, run_study
+    from bt_study.aba import results, run_study
     from bt_study.aba_report import figure, report
+    from bt_study.models import Compiler
     from bt_synth import fit as fitting
     from ppddl.errors import PPDDLError
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from btsynth.cli.arguments import positive
+from btsynth.cli.arguments import model_arguments, options_of, positive, tree_arguments
 from btsynth.cli.files import read_text, read_tree
 from btsynth.cli.progress import Meter
 from btsynth.cli.studies import check_out, session_counts, write_study
@@ -47,21 +47,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         f"branch (default {EXPLORE_PHASES})")
     parser.add_argument("--prior", type=positive(float), default=1.0, metavar="ALPHA",
                         help="symmetric Dirichlet prior of fit (default 1)")
-    parser.add_argument("--domain", type=Path, default=bundled(MODEL), metavar="DOMAIN",
-                        help="the model, domain and problem in one file (default "
-                             "domains/gobot.ppddl); its tree is the S-BT")
     parser.add_argument("--manual", type=Path, default=bundled(MANUAL), metavar="TREE",
                         help="the M-BT (default domains/gobot_manual.xml)")
     parser.add_argument("--world", type=Path, metavar="FILE",
                         help="TOML merged over the documented GoBot world")
+    model_arguments(parser, positional=False, domain=bundled(MODEL),
+                    domain_help="the model, domain and problem in one file (default "
+                                "domains/gobot.ppddl); its tree is the S-BT")
+    tree_arguments(parser)
 
 
 def study(args: argparse.Namespace) -> int:
     """Run the loop, write its files, and print what it found."""
     from bt_study.gobot import CONTROL, SYNTHESIZED, GobotPhases, check_conditions
     from bt_study.gobot import MANUAL as MANUAL_NAME
-    from bt_study.gobot_loop import Settings, compile_text, run_loop
+    from bt_study.gobot_loop import Settings, run_loop
     from bt_study.gobot_loop_report import files
+    from bt_study.models import Compiler
     from bt_study.within import Condition
     from btsynth.cli.worlds.gobot import load
 
@@ -75,7 +77,8 @@ def study(args: argparse.Namespace) -> int:
     world = load(args.world)
     manual = read_tree(args.manual)
     domain = shown(args.domain)
-    written = compile_text(read_text(args.domain), domain)
+    written = Compiler(read_text(args.domain), domain, options_of(args),
+                       progress=Meter()).written()
     conditions = [Condition(CONTROL, None), Condition(MANUAL_NAME, manual, shown(args.manual)),
                   Condition(SYNTHESIZED, written.tree, domain)]
     check_conditions(conditions)

@@ -50,14 +50,14 @@ def simulate(args: argparse.Namespace) -> int:
     from bt_runtime.mocks.model import ModelWorld, horizon_for
     from bt_runtime.world import simulate
     from bt_synth.pipeline import Stage
-    from btsynth.cli.commands.model import need, run_model
+    from btsynth.cli.commands.model import run_model
     if args.domain is None:
         raise BtsynthError("btsynth simulate model needs --domain DOMAIN")
     if args.svg is not None and args.svg.suffix.lower() != ".svg":
         raise BtsynthError(f"{args.svg}: the timeline is an .svg file")
     tree = read_tree(args.tree, read_labels(args.labels))
     result, _ = run_model(args, Stage.SOLVE, args.domain, args.problem)
-    mdp, solution = need(result.mdp), need(result.solution)
+    mdp, solution = result.mdp, result.solution
     start = _start(args.start, mdp) if args.start else mdp.initial
     if start is None:
         raise BtsynthError("the model has no initial state here (no problem, or :init outside "

@@ -10,6 +10,7 @@ import random
 from pathlib import Path
 
 import pytest
+from test_robustness import mutate as robustness_mutate
 
 import cli
 from bt_runtime.draw import MAX_WIDTH, layout, png, tree_svg
@@ -17,7 +18,6 @@ from bt_runtime.engine import Engine, Registry
 from bt_runtime.pdf import pdf
 from bt_runtime.spec import SUCCESS, Node, Tree, TreeError, control, from_xml, leaf, to_xml
 from bt_synth.diff import edit_distance
-from test_robustness import mutate as robustness_mutate
 
 ROOT = Path(__file__).resolve().parents[3]
 

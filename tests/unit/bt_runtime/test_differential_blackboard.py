@@ -23,9 +23,9 @@ from dataclasses import replace
 from pathlib import Path
 
 import pytest
+from btcpp_harness import run_btcpp, run_engine
 
 from bt_runtime.spec import DECORATORS, Element, Node, Tree, from_xml
-from btcpp_harness import run_btcpp, run_engine
 
 bt = pytest.importorskip("behaviortreepy")
 

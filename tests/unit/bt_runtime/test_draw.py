@@ -17,7 +17,15 @@ from hypothesis import strategies as st
 
 from bt_runtime import draw
 from bt_runtime.draw import (
-    COLOURS, COUSIN_GAP, Arrangement, Box, layout, png, side_by_side_svg, text_width, tree_svg,
+    COLOURS,
+    COUSIN_GAP,
+    Arrangement,
+    Box,
+    layout,
+    png,
+    side_by_side_svg,
+    text_width,
+    tree_svg,
 )
 from bt_runtime.engine import Status
 from bt_runtime.labels import parse_labels, shown

@@ -14,7 +14,6 @@ from bt_study.aba import (
     LABELS,
     PAPER_CONFUSION,
     TABLE_I,
-    Compiler,
     arm,
     errors,
     run_study,
@@ -25,6 +24,7 @@ from bt_study.aba import (
     tree_choices,
 )
 from bt_study.aba import results as study_results
+from bt_study.models import Compiler
 from bt_synth.options import Options
 from btsynth.cli.commands.learn import read_log
 

@@ -23,10 +23,8 @@ from bt_study.gobot_loop import (
     EXPLORED,
     STUDY_LIMIT,
     LoopRun,
-    Model,
     Sample,
     Settings,
-    compile_text,
     decisions,
     held_out,
     markov,
@@ -38,8 +36,10 @@ from bt_study.gobot_loop import (
     short,
 )
 from bt_study.gobot_loop_report import files
+from bt_study.models import Compiler, Model
 from bt_study.within import Condition
 from bt_synth import fit as fitting
+from bt_synth.errors import ModelError
 
 ROOT = Path(__file__).resolve().parents[3]
 WORLD = load_world()
@@ -53,7 +53,7 @@ NUMBER = re.compile(r"(?<![\w.-])\d+(?:\.\d+)?(?:/\d+)?(?![\w.])")
 
 @pytest.fixture(scope="module")
 def written() -> Model:
-    return compile_text(TEXT, DOMAIN)
+    return Compiler(TEXT, DOMAIN).written()
 
 
 @pytest.fixture(scope="module")
@@ -116,7 +116,7 @@ def test_the_fitted_files_differ_from_the_model_only_in_numbers(tiny: LoopRun) -
 
 def test_a_fitted_file_compiles_to_the_tree_written_beside_it(tiny: LoopRun) -> None:
     for key in ("1", "2"):
-        model = compile_text(tiny.fitted[key], DOMAIN)
+        model = Compiler(tiny.fitted[key], DOMAIN).written()
         assert model.xml == tiny.trees[f"refit-{key}"]
 
 
@@ -242,8 +242,8 @@ def test_bad_settings_say_what_is_wrong(settings: Settings, message: str) -> Non
 
 
 def test_a_file_without_a_domain_is_refused() -> None:
-    with pytest.raises(StudyError, match="one domain"):
-        compile_text("(define (problem p) (:domain d))", "p.ppddl")
+    with pytest.raises(ModelError, match="one domain and at most one problem"):
+        Compiler("(define (problem p) (:domain d))", "p.ppddl").written()
 
 
 def test_short_names_states_as_the_paper() -> None:
