@@ -14,9 +14,10 @@ of conditions with no action (or `AlwaysSuccess` when it comes last): there the 
 SUCCESS and ticks nothing.  `Terminal.DONT_CARE` makes them don't-cares instead, for a
 smaller tree that may act there.
 
-The order of the children (`STOP` among them) is searched to minimize the node count: over
-subsets by dynamic programming when no state has a tie, over permutations for few actions,
-by local search beyond, all within one budget of work, so the same input gives the same
+The order of the children (`STOP` among them) is searched to minimize the node count
+(`bt_synth.order`: a shortest path over the subsets of actions where the budget allows,
+a local search beyond), over the states with the distinctions no optimal action depends on
+merged (`bt_synth.quotient`), within one budget of work, so the same input gives the same
 tree on any machine.  The result is then evaluated in every state of the state space, as
 BT.CPP ticks it, and must pick an optimal action wherever the policy acts and none where the
 task is over.
@@ -24,7 +25,6 @@ task is over.
 
 from __future__ import annotations
 
-import itertools
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -38,18 +38,13 @@ from bt_synth import packed
 from bt_synth.errors import VerificationError
 from bt_synth.mdp import MDP
 from bt_synth.options import MAX_ORDERS, Terminal
-from bt_synth.simplify import TRUE, Cube, Memo, minimize
+from bt_synth.order import STOP, Child, Search
+from bt_synth.quotient import quotient
+from bt_synth.simplify import TRUE, Cube
 from bt_synth.solve import Solution
 
-EXHAUSTIVE_PERMUTATIONS = 6  # tie-aware orders are tried exhaustively up to this many actions
-STOP = -1
-"""The child of the root that holds where the task is over: conditions, and no action."""
-
-
-@dataclass(frozen=True)
-class Child:
-    action: int
-    cover: tuple[Cube, ...]
+__all__ = ["STOP", "Child", "Complements", "Synthesis", "describe", "synthesize", "to_tree",
+           "verify"]
 
 
 @dataclass(frozen=True)
@@ -60,7 +55,7 @@ class Synthesis:
     children: tuple[Child, ...]
     nodes: int
     ties_used: tuple[int, ...]  # states whose action is not the solver's but another optimal
-    orders_tried: int  # the search's work, in the units of its budget
+    work: int  # the search's work: the covers it computed
     stop_states: int  # states where the task is over and the tree ticks no action
     seconds: dict[str, float] = field(default_factory=dict)
 
@@ -72,10 +67,11 @@ def synthesize(mdp: MDP, solution: Solution, ties: bool = True, reorder: bool = 
                groups: bool = False) -> Synthesis:
     """The smallest tree found that implements an optimal policy of `mdp`; verified.
 
-    `budget` bounds the search's work: decision lists evaluated in some order of the root's
-    children, and, in the search over subsets, subsets extended (a count, not seconds, so
-    the same input always gives the same tree).  `terminal` says what the tree does where
-    the task is over: nothing (`NO_ACTION`), or whatever is smallest (`DONT_CARE`).
+    `budget` bounds the search's work, in orders of the root's children: an order's worth
+    of work is pricing each child once, and the search prices at most `budget` times the
+    number of children (a count, not seconds, so the same input always gives the same
+    tree).  `terminal` says what the tree does where the task is over: nothing
+    (`NO_ACTION`), or whatever is smallest (`DONT_CARE`).
 
     `reactive` builds it of ReactiveFallback / ReactiveSequence, so that conditions are
     re-checked every tick and a RUNNING action that no longer applies is halted.
@@ -83,218 +79,27 @@ def synthesize(mdp: MDP, solution: Solution, ties: bool = True, reorder: bool = 
     `groups` writes groups of values the shorter way (`Complements`): beyond the paper's
     tree shape (DESIGN §6), so not by default."""
     started = time.perf_counter()
-    search = _Search(mdp, solution, ties, budget, terminal, progress, groups)
-    order, children = search.best_order(reorder)
-    tree = to_tree(mdp, children, tree_id, reactive, search.complements)
+    acting = [s for s in range(mdp.n_states) if solution.policy[s] >= 0]
+    over = [s for s in range(mdp.n_states) if solution.policy[s] < 0] \
+        if terminal is Terminal.NO_ACTION else []
+    labels = [frozenset(solution.optimal[s]) if ties else frozenset({int(solution.policy[s])})
+              for s in acting] + [frozenset({STOP})] * len(over)
+    n = len(mdp.grounding.atoms)
+    merged = quotient([mdp.states[s] for s in acting + over], labels, n,
+                      [g.members for g in mdp.grounding.groups])
+    complements = Complements(mdp.states, n) if groups else None
+    k = len({a for label in merged.labels for a in label})
+    search = Search(merged, lambda cover, a: _child_nodes(cover, a, complements),
+                    budget * max(1, k), progress)
+    found = search.best() if reorder else search.in_action_order()
+    tree = to_tree(mdp, found.children, tree_id, reactive, complements)
     searched = time.perf_counter()
     chosen = verify(tree, mdp, solution, stop=terminal is Terminal.NO_ACTION)
     ties_used = tuple(s for s, a in enumerate(chosen)
                       if a is not None and a != int(solution.policy[s]))
     verified = time.perf_counter()
-    return Synthesis(tree, children, tree.counts()["total"], ties_used, search.tried,
-                     search.stops, {"search": searched - started, "verify": verified - searched})
-
-
-# ---------------------------------------------------------------- the order search
-
-
-class _Search:
-    def __init__(self, mdp: MDP, solution: Solution, ties: bool, budget: int,
-                 terminal: Terminal, progress: Callable[[int, int], None] | None = None,
-                 groups: bool = False) -> None:
-        self.n = len(mdp.grounding.atoms)
-        self.budget = budget
-        self.progress = progress
-        acting = [s for s in range(mdp.n_states) if solution.policy[s] >= 0]
-        over = [s for s in range(mdp.n_states) if solution.policy[s] < 0] \
-            if terminal is Terminal.NO_ACTION else []
-        self.stops = len(over)
-        self.states = [mdp.states[s] for s in acting + over]
-        self.allowed: list[frozenset[int]] = [
-            frozenset(solution.optimal[s]) if ties else frozenset({int(solution.policy[s])})
-            for s in acting] + [frozenset({STOP})] * len(over)
-        self.policy = [int(solution.policy[s]) for s in acting] + [STOP] * len(over)
-        self._drop_irrelevant()
-        self.actions = sorted({a for options in self.allowed for a in options}) if ties \
-            else sorted(set(self.policy))
-        self.ties = ties
-        self.covers: dict[tuple[frozenset[int], frozenset[int]], tuple[Cube, ...]] = {}
-        self.memo: Memo = {}
-        self.tried = 0
-        # The states as rows of 64-bit words, and which actions each may take, so that a
-        # decision list is evaluated over all states at once.
-        self.words = max(1, (self.n + 63) // 64)
-        self.rows = packed.pack(self.states, self.words)
-        self.column = {a: j for j, a in enumerate(self.actions)}
-        self.may = np.zeros((len(self.states), len(self.actions)), dtype=bool)
-        for k, options in enumerate(self.allowed):
-            self.may[k, [self.column[a] for a in options if a in self.column]] = True
-        self.lists: dict[bytes, frozenset[int]] = {}  # a mask's states, built once
-        self.complements = Complements(mdp.states, self.n) if groups else None
-
-    def _drop_irrelevant(self) -> None:
-        """Merge each state with its twin across a variable the policy ignores.
-
-        A variable qualifies when every state's twin (the state with that variable flipped)
-        is in the space too and has the same optimal actions, as for a sensor reading that
-        never changes what to do.  The conditions then never mention it, and each function
-        has half as many states to minimize."""
-        for v in range(self.n):
-            bit = 1 << v
-            index = {s: k for k, s in enumerate(self.states)}
-            if not all(s ^ bit in index and self.allowed[index[s ^ bit]] == self.allowed[k]
-                       for k, s in enumerate(self.states)):
-                continue
-            kept = [k for k, s in enumerate(self.states) if not s & bit]
-            self.states = [self.states[k] for k in kept]
-            self.allowed = [self.allowed[k] for k in kept]
-            self.policy = [self.policy[k] for k in kept]
-
-    def minimize(self, on: frozenset[int], off: frozenset[int]) -> tuple[Cube, ...]:
-        key = (on, off)
-        if key not in self.covers:
-            self.covers[key] = minimize(sorted(on), sorted(off), self.n, memo=self.memo)
-        return self.covers[key]
-
-    def spend(self, work: int) -> None:
-        self.tried += work
-        if self.progress is not None:
-            self.progress(self.tried, self.budget)
-
-    def evaluate(self, order: Sequence[int]) -> tuple[int, tuple[Child, ...]] | None:
-        """The node count of the decision list in this order (None if it cannot be done).
-
-        Child i must hold where its action is the only one left (`on`), must not where its
-        action is not allowed (`off`), and may where a later child could act too (`open`);
-        what it leaves unclaimed goes on to the next child."""
-        self.spend(1)
-        remaining = np.ones(len(self.states), dtype=bool)
-        children: list[Child] = []
-        cost = 1  # the root Fallback
-        for i, a in enumerate(order):
-            here = self.may[:, self.column[a]]
-            later = [self.column[b] for b in order[i + 1:] if b in self.column]
-            elsewhere = self.may[:, later].any(axis=1) if later else np.zeros_like(here)
-            off = remaining & ~here
-            on = remaining & here & ~elsewhere
-            if not on.any():
-                continue  # nothing needs this action now; its optional states wait
-            cover = self.minimize(self._states(on), self._states(off))
-            children.append(Child(a, cover))
-            cost += _child_nodes(cover, a, self.complements)
-            remaining = off | (remaining & here & elsewhere & ~self._covered(cover))
-        if remaining.any():
-            return None
-        return cost, tuple(children)
-
-    def _states(self, mask: np.ndarray) -> frozenset[int]:
-        key = np.packbits(mask).tobytes()
-        found = self.lists.get(key)
-        if found is None:
-            found = self.lists[key] = frozenset(self.states[k] for k in np.flatnonzero(mask))
-        return found
-
-    def _covered(self, cover: tuple[Cube, ...]) -> np.ndarray:
-        """(states,) bool: where some cube of `cover` holds."""
-        covered = np.zeros(len(self.states), dtype=bool)
-        for cube in cover:
-            mask = packed.mask_words(cube.mask, self.words)
-            value = packed.mask_words(cube.value, self.words)
-            covered |= ((self.rows & mask) == value).all(axis=1)
-        return covered
-
-    def best_order(self, reorder: bool) -> tuple[tuple[int, ...], tuple[Child, ...]]:
-        if not self.states:
-            return (), ()
-        if not reorder:
-            order = tuple(sorted(self.actions))
-            found = self.evaluate(order)
-            if found is None:  # cannot happen: every state is required by its last option
-                raise VerificationError("no decision list in action order")
-            return order, found[1]
-        candidates: list[tuple[int, tuple[int, ...], tuple[Child, ...]]] = []
-        exact = 2 ** len(set(self.policy)) <= self.budget // 2  # half the budget at most
-        base = self._subset_order(self.policy) if exact else self._greedy_order()
-        orders = [base]
-        if self.ties:
-            extra = [a for a in self.actions if a not in base]
-            orders.append(base + tuple(extra))
-        for order in orders:
-            found = self.evaluate(order)
-            if found is not None:
-                candidates.append((found[0], order, found[1]))
-        if self.ties and len(self.actions) <= EXHAUSTIVE_PERMUTATIONS:
-            for order in itertools.permutations(self.actions):
-                if self.tried >= self.budget:
-                    break
-                found = self.evaluate(order)
-                if found is not None:
-                    candidates.append((found[0], order, found[1]))
-        elif self.ties or not exact:
-            candidates.append(self._local_search(min(candidates)))
-        cost, order, children = min(candidates)
-        return order, children
-
-    def _subset_order(self, assignment: list[int]) -> tuple[int, ...]:
-        """The best order for a fixed assignment, by dynamic programming over the set of
-        actions already placed: then the unclaimed states are exactly those of the others."""
-        actions = sorted(set(assignment))
-        k = len(actions)
-        index = {a: i for i, a in enumerate(actions)}
-        owner = [index[a] for a in assignment]
-        states_of = [frozenset(self.states[j] for j, o in enumerate(owner) if o == i)
-                     for i in range(k)]
-        full = (1 << k) - 1
-        best: dict[int, tuple[int, tuple[int, ...]]] = {0: (1, ())}
-        for placed in range(full + 1):  # supersets come later in numeric order
-            if placed not in best:
-                continue
-            self.spend(1)
-            cost, order = best[placed]
-            for i in range(k):
-                if placed >> i & 1:
-                    continue
-                after = placed | 1 << i
-                if after == full:
-                    nodes = 1  # the last child is the bare default
-                else:
-                    off = frozenset().union(*(states_of[j] for j in range(k)
-                                              if not after >> j & 1))
-                    nodes = _child_nodes(self.minimize(states_of[i], off), actions[i],
-                                         self.complements)
-                entry = (cost + nodes, order + (actions[i],))
-                if after not in best or entry < best[after]:
-                    best[after] = entry
-        return best[full][1]
-
-    def _greedy_order(self) -> tuple[int, ...]:
-        """For many actions: the most frequent action last (the default), the rest by how
-        many states they claim, rarest first."""
-        counts: dict[int, int] = {}
-        for a in self.policy:
-            counts[a] = counts.get(a, 0) + 1
-        return tuple(sorted(counts, key=lambda a: (counts[a], a)))
-
-    def _local_search(self, start: tuple[int, tuple[int, ...], tuple[Child, ...]]
-                      ) -> tuple[int, tuple[int, ...], tuple[Child, ...]]:
-        """Move one action to another place while that shrinks the tree, within budget
-        (orders evaluated in all, the search's other candidates included)."""
-        best = start
-        improved = True
-        while improved and self.tried < self.budget:
-            improved = False
-            order = list(best[1])
-            for i, j in itertools.permutations(range(len(order)), 2):
-                if self.tried >= self.budget:
-                    break
-                trial = order[:i] + order[i + 1:]
-                trial.insert(j, order[i])
-                found = self.evaluate(trial)
-                if found is not None and (found[0], tuple(trial)) < best[:2]:
-                    best = (found[0], tuple(trial), found[1])
-                    improved = True
-                    break
-        return best
+    return Synthesis(tree, found.children, tree.counts()["total"], ties_used, found.work,
+                     len(over), {"search": searched - started, "verify": verified - searched})
 
 
 # ---------------------------------------------------------------- the tree

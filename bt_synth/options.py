@@ -20,7 +20,8 @@ from ppddl.dialect import STRICT, Dialect
 MAX_STATES = 2**20
 """Largest state space built unless `--max-states` says otherwise."""
 MAX_ORDERS = 500
-"""Orders of the root's children the tree search evaluates, at most (a count, not seconds)."""
+"""The tree search's work, in orders of the root's children: it prices at most this many
+times as many children as the root has (a count, not seconds)."""
 DISCOUNT = 0.96
 """The reference implementation's discount factor."""
 EPSILON = 1e-6

@@ -48,7 +48,8 @@ class Progress(Protocol):
         """A Bellman backup of the solver, and its sup-norm residual."""
 
     def orders(self, tried: int, budget: int) -> None:
-        """Orders of the root's children evaluated by the tree search, of `budget`."""
+        """Children of the root priced by the tree search (a condition minimized, or looked
+        up), of `budget`."""
 
     def done(self) -> None:
         """The stage is over: clear what was drawn."""

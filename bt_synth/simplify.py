@@ -6,21 +6,24 @@ earlier child of the root, or a state where either answer is optimal — is a do
 and is never listed.  A cover is a set of cubes (conjunctions of literals) that contains
 every ON state and no OFF state.
 
-While the instance is small the cover is *minimum*: the prime implicants that contain an
-ON state are the minimal hitting sets of the variables in which that state differs from
-each OFF state (Quine–McCluskey's primes, found without expanding don't-cares), and the
-cheapest set of primes covering the ON-set is found by an integer program (Petrick's
-problem, solved with HiGHS through `scipy.optimize.milp`).  Beyond that an Espresso-style
-heuristic (expand each uncovered ON state to a prime, greedily toward the most ON states;
-then make the cover irredundant) runs within a work budget: after `budget` state
-comparisons it expands the remaining states in variable order instead of greedily.  The
-budget counts work, not seconds, so the same function always gets the same cover.  Either
-way, the cover is checked against the ON- and OFF-sets before it is returned.
+Groups of variables that the OFF-set never depends on are dropped first (exactly: no prime
+mentions them).  While the instance is small the cover is then *minimum*: the prime
+implicants that contain an ON state are the minimal sets of literals that every OFF state
+violates one of (Quine–McCluskey's primes, found without expanding don't-cares, by
+Murakami and Uno's hypergraph dualization over bit sets of states), and the cheapest set
+of primes covering the ON-set (Petrick's problem) is found by branch and bound over the
+distinct sets of primes the ON states lie in, or an integer program (HiGHS through
+`scipy.optimize.milp`) when that runs long.  Beyond that an Espresso-style heuristic
+(expand each uncovered ON state to a prime, greedily toward the most ON states; then make
+the cover irredundant) runs within a work budget: after `budget` state comparisons it
+expands the remaining states in variable order instead of greedily.  Every budget counts
+work, not seconds, so the same function always gets the same cover.  Either way, the cover
+is checked against the ON- and OFF-sets before it is returned.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,7 +33,8 @@ from bt_synth.errors import CoverError
 HEURISTIC_WORK = 1_500_000_000  # state comparisons of greedy expansion (about 2 s here)
 EXACT_MAX_VARIABLES = 30
 EXACT_MAX_PRIMES = 3000  # above this the covering integer program gets slow
-EXACT_MAX_CALLS = 20_000  # steps of the prime enumeration before giving up on exactness
+EXACT_MAX_STEPS = 20_000  # steps of the prime enumeration before giving up on exactness
+REDUCE_PAIRS = 100_000  # |ON| × |OFF| above which irrelevant blocks are looked for
 EXACT_MAX_PAIRS = 2_000_000  # |ON| × |OFF| above which primes are not enumerated
 
 
@@ -63,10 +67,17 @@ class Cube:
 TRUE = Cube(0, 0)
 
 
-
-
 def verify(cover: Sequence[Cube], on: Sequence[int], off: Sequence[int]) -> None:
     """Raise `CoverError` unless `cover` holds on every ON state and on no OFF state."""
+    on_inside, off_inside = _inside(on, cover), _inside(off, cover)
+    if on_inside is not None and off_inside is not None:
+        missed = np.flatnonzero(~on_inside.any(axis=1)) if cover else np.arange(len(on))
+        wrong = np.flatnonzero(off_inside.any(axis=1)) if cover else np.arange(0)
+        if missed.size:
+            raise CoverError(f"the cover misses the ON state {on[int(missed[0])]:#x}")
+        if wrong.size:
+            raise CoverError(f"the cover holds on the OFF state {off[int(wrong[0])]:#x}")
+        return
     for s in on:
         if not any(c.covers(s) for c in cover):
             raise CoverError(f"the cover misses the ON state {s:#x}")
@@ -75,103 +86,227 @@ def verify(cover: Sequence[Cube], on: Sequence[int], off: Sequence[int]) -> None
             raise CoverError(f"the cover holds on the OFF state {s:#x}")
 
 
-Memo = dict[tuple[frozenset[int], frozenset[int], int], tuple[tuple[int, int], ...]]
+def _inside(states: Sequence[int], cubes: Sequence[Cube]) -> np.ndarray | None:
+    """(states, cubes) bool: which cube contains which state; None beyond 64 variables."""
+    if not states or max(states) >= 1 << 64 or any(c.mask >= 1 << 64 for c in cubes):
+        return None
+    rows = np.array(states, dtype=np.uint64)
+    masks = np.array([c.mask for c in cubes], dtype=np.uint64)
+    values = np.array([c.value for c in cubes], dtype=np.uint64)
+    inside: np.ndarray = (rows[:, None] & masks[None, :]) == values[None, :]
+    return inside
 
 
 def minimize(on: Sequence[int], off: Sequence[int], n: int, budget: int = HEURISTIC_WORK,
-             memo: Memo | None = None) -> tuple[Cube, ...]:
+             cost: Callable[[Cube], int] = Cube.cost, blocks: Sequence[int] = ()
+             ) -> tuple[Cube, ...]:
     """A cheapest cover of `on` that avoids `off`; exact when small, heuristic beyond.
+    `cost` prices a cube (by default the nodes it needs in a tree, `Cube.cost`).
 
-    `memo` may be shared by calls over the same variables: the prime enumeration of one
-    call reuses the sub-results of the others."""
+    `blocks` are masks of variables that take their values together (a group of which
+    one atom holds; any variable not in one is a block of its own).  A block whose every
+    value change keeps the OFF states OFF is never needed (`irrelevant`): the function is
+    minimized without it, which is exact and, for a model with many variables, makes it
+    small."""
     on = sorted(set(on))
     off = sorted(set(off))
     if not on:
         return ()
     if not off:
         return (TRUE,)
+    kept = (1 << n) - 1
+    if len(on) * len(off) > REDUCE_PAIRS:
+        kept &= ~irrelevant(on, off, n, blocks)
+        on, off = sorted({s & kept for s in on}), sorted({s & kept for s in off})
     cover: tuple[Cube, ...] | None = None
     if n <= EXACT_MAX_VARIABLES and len(on) * len(off) <= EXACT_MAX_PAIRS:
-        cover = _exact(on, off, n, {} if memo is None else memo)
+        cover = _exact(on, off, n, cost)
     if cover is None:
-        cover = _heuristic(on, off, n, budget)
+        cover = _heuristic(on, off, n, budget, cost)
     verify(cover, on, off)
     return cover
+
+
+def irrelevant(on: Sequence[int], off: Sequence[int], n: int,
+               blocks: Sequence[int] = ()) -> int:
+    """The variables of the blocks under whose value changes the OFF states are closed:
+    with each OFF state, every state that differs from it only in the block, in a value
+    the block takes in some ON or OFF state, is OFF too.  Then no prime mentions the block
+    (a prime holding on an ON state s and mentioning it would, without its literals on the
+    block, hold on an OFF state o; o with the block's value of s is OFF and in the prime),
+    so the function may be minimized without it.  Blocks are tried in order, each after
+    the blocks before it are dropped."""
+    if not off or not on or max(max(off), max(on)) >= 1 << 64:
+        return 0
+    grouped = 0
+    for block in blocks:
+        grouped |= block
+    singles = [1 << v for v in range(n) if not grouped >> v & 1]
+    on_rows = np.unique(np.array(on, dtype=np.uint64))
+    off_rows = np.unique(np.array(off, dtype=np.uint64))
+    dropped = 0
+    for block in [*blocks, *singles]:
+        mask = np.uint64(block)
+        values = len(np.union1d(np.unique(on_rows & mask), np.unique(off_rows & mask)))
+        rest = off_rows & ~mask
+        _, counts = np.unique(rest, return_counts=True)
+        if np.all(counts == values):
+            dropped |= block
+            off_rows = np.unique(rest)
+            on_rows = np.unique(on_rows & ~mask)
+    return dropped
 
 
 # ---------------------------------------------------------------- exact
 
 
-def _exact(on: list[int], off: list[int], n: int, memo: Memo) -> tuple[Cube, ...] | None:
-    try:
-        found = _primes(frozenset(on), frozenset(off), (1 << n) - 1, memo, [EXACT_MAX_CALLS])
-    except _TooMany:
+def _exact(on: list[int], off: list[int], n: int,
+           cost: Callable[[Cube], int]) -> tuple[Cube, ...] | None:
+    """A minimum cover, or None when the primes take more than `EXACT_MAX_STEPS` steps
+    to enumerate or are more than `EXACT_MAX_PRIMES`."""
+    found = _primes(on, off, n, EXACT_MAX_STEPS)
+    if found is None or len(found) > EXACT_MAX_PRIMES:
         return None
-    if len(found) > EXACT_MAX_PRIMES:
-        return None
-    return _cheapest_cover(on, sorted(Cube(mask, value) for mask, value in set(found)))
-
-
-class _TooMany(Exception):
-    pass
-
-
-def _primes(on: frozenset[int], off: frozenset[int], variables: int, memo: Memo,
-            calls: list[int]) -> tuple[tuple[int, int], ...]:
-    """The primes over `variables` that contain an ON state: maximal cubes with no OFF state.
-
-    Shannon expansion on a variable v: a prime without v avoids the OFF states of both
-    halves; a prime with literal v is v ∧ p for a prime p of the v half that meets the OFF
-    states of the other half (else dropping v would make it larger).  No don't-care is ever
-    listed.  Returns (mask, value) pairs.
-    """
-    if not on:
-        return ()
-    if not off:
-        return ((0, 0),)
-    if not variables:
-        return ()  # an ON state that is also an OFF state: no cube separates them
-    key = (on, off, variables)
-    known = memo.get(key)
-    if known is not None:
-        return known
-    calls[0] -= 1
-    if calls[0] < 0:
-        raise _TooMany
-    v = _split(off, variables)
-    rest = variables ^ v
-    on0 = frozenset(s for s in on if not s & v)
-    on1 = frozenset(s ^ v for s in on if s & v)
-    off0 = frozenset(s for s in off if not s & v)
-    off1 = frozenset(s ^ v for s in off if s & v)
-    found = list(_primes(on0 | on1, off0 | off1, rest, memo, calls))
-    found += [(m | v, value | v) for m, value in _primes(on1, off1, rest, memo, calls)
-              if any(o & m == value for o in off0)]
-    found += [(m | v, value) for m, value in _primes(on0, off0, rest, memo, calls)
-              if any(o & m == value for o in off1)]
-    memo[key] = result = tuple(found)
-    return result
-
-
-def _split(off: frozenset[int], variables: int) -> int:
-    """A variable on which the OFF states differ (the lowest), else the lowest variable."""
-    every, some = -1, 0
-    for o in off:
-        every &= o
-        some |= o
-    varying = (some & ~every) & variables
-    bits = varying or variables
-    return bits & -bits
-
-
-def _cheapest_cover(on: list[int], cubes: list[Cube]) -> tuple[Cube, ...]:
-    """Minimum-cost set cover of the ON states by the primes (Petrick's problem)."""
-    rows = [sum(1 << i for i, s in enumerate(on) if c.covers(s)) for c in cubes]
-    costs = [c.cost() for c in cubes]
-    chosen = _branch_and_bound(rows, costs, (1 << len(on)) - 1)
+    found.sort()
+    cubes = [Cube(mask, value) for mask, value, _ in found]
+    rows, points = _points([inside for _, _, inside in found], len(on))
+    costs = [cost(c) for c in cubes]
+    chosen = _branch_and_bound(rows, costs, (1 << points) - 1)
     if chosen is None:
-        chosen = _integer_program(rows, costs, len(on))
-    return _irredundant(on, [cubes[j] for j in chosen])
+        chosen = _integer_program(rows, costs, points)
+    return _irredundant(on, [cubes[j] for j in chosen], cost)
+
+
+def _primes(on: list[int], off: list[int], n: int, limit: int
+            ) -> list[tuple[int, int, int]] | None:
+    """The primes that contain an ON state, as (mask, value, the ON states inside as a bit
+    set); None after `limit` steps.
+
+    A cube avoids the OFF states when each of them violates one of its literals: the
+    primes are the minimal sets of literals that hit every OFF state (the minimal hitting
+    sets of the hypergraph whose edges are, per OFF state, the literals it violates), here
+    those that keep an ON state inside.  They are enumerated by Murakami and Uno's MMCS
+    ("Efficient algorithms for dualizing large-scale hypergraphs", 2014): branch on the
+    literals that hit one OFF state not yet hit, keep a literal only while it is the only
+    one to hit some OFF state (its *critical* states), and leave out of later branches the
+    literals already branched on, so that each prime is found once.  Sets of states are
+    bit sets (Python ints): one AND per literal and step.  No don't-care is ever listed."""
+    on_all = (1 << len(on)) - 1
+    keeps = []  # literal 2v + b (variable v equal to b): the ON states it holds on
+    for ones in _columns(on, n):
+        keeps += [on_all ^ ones, ones]
+    useful = sum(1 << x for x, kept in enumerate(keeps) if kept)
+    # The OFF states with the fewest literals to branch on first: fewer branches (MMCS
+    # branches on the literals of the first OFF state not yet excluded).
+    violated = _violated(off, n)
+    order = sorted(range(len(off)), key=lambda k: ((violated[k] & useful).bit_count(), k))
+    off = [off[k] for k in order]
+    violated = [violated[k] for k in order]
+    off_all = (1 << len(off)) - 1
+    hits = []  # and the OFF states it excludes
+    for ones in _columns(off, n):
+        hits += [ones, off_all ^ ones]
+    found: list[tuple[int, int, int]] = []
+    steps = limit
+
+    def search(mask: int, value: int, candidates: int, critical: list[int],
+               open_: int, inside: int) -> bool:
+        nonlocal steps
+        steps -= 1
+        if steps < 0:
+            return False
+        branch = candidates & violated[(open_ & -open_).bit_length() - 1]
+        later = candidates & ~branch
+        while branch:
+            low = branch & -branch
+            branch ^= low
+            x = low.bit_length() - 1
+            kept = inside & keeps[x]
+            if kept:
+                excluded = ~hits[x]
+                still = []
+                for c in critical:
+                    c &= excluded
+                    if not c:
+                        break
+                    still.append(c)
+                else:
+                    v = x >> 1
+                    left = open_ & excluded
+                    if not left:
+                        found.append((mask | 1 << v, value | (x & 1) << v, kept))
+                        if len(found) > EXACT_MAX_PRIMES:
+                            return False
+                    else:
+                        still.append(open_ & ~excluded)
+                        if not search(mask | 1 << v, value | (x & 1) << v,
+                                      later & ~(3 << 2 * v), still, left, kept):
+                            return False
+            later |= low
+        return True
+
+    if not search(0, 0, (1 << 2 * n) - 1, [], off_all, on_all):
+        return None
+    return found
+
+
+def _violated(off: list[int], n: int) -> list[int]:
+    """Per OFF state, the literals it violates (bit 2v + b: variable v equal to b)."""
+    if off and max(off) < 1 << 64 and n <= 32:
+        rows = np.array(off, dtype=np.uint64)
+        bits = (rows[None, :] >> np.arange(n, dtype=np.uint64)[:, None]) & np.uint64(1)
+        shifts = np.uint64(2) * np.arange(n, dtype=np.uint64)[:, None] + np.uint64(1) - bits
+        words: list[int] = np.bitwise_or.reduce(np.uint64(1) << shifts, axis=0).tolist()
+        return words
+    return [sum(1 << (2 * v + 1 - (o >> v & 1)) for v in range(n)) for o in off]
+
+
+def _columns(states: list[int], n: int) -> list[int]:
+    """Per variable, the states (bit k: states[k]) where it is 1."""
+    if states and max(states) < 1 << 64:
+        rows = np.array(states, dtype=np.uint64)
+        bits = ((rows[None, :] >> np.arange(n, dtype=np.uint64)[:, None]) & np.uint64(1))
+        packed = np.packbits(bits.astype(bool), axis=1, bitorder="little")
+        return [int.from_bytes(row.tobytes(), "little") for row in packed]
+    return [sum(1 << k for k, s in enumerate(states) if s >> v & 1) for v in range(n)]
+
+
+def _points(inside: list[int], count: int) -> tuple[list[int], int]:
+    """The covering problem's rows (bit i: point i) for cubes holding on the ON states
+    `inside` (bit k: ON state k, of `count`), and the number of points.
+
+    ON states inside the same cubes are one point, and a point whose cubes include all of
+    another point's is covered with it (column dominance, as in Quine–McCluskey's
+    cyclic-core reduction), so the search runs over few points."""
+    width = (count + 7) // 8
+    raw = np.frombuffer(b"".join(w.to_bytes(width, "little") for w in inside), dtype=np.uint8)
+    table = np.unpackbits(raw.reshape(len(inside), width), axis=1, bitorder="little")
+    per_state = np.packbits(table[:, :count].T, axis=1, bitorder="little")  # (ON, cubes/8)
+    keys = np.ascontiguousarray(per_state).view(np.dtype((np.void, per_state.shape[1])))
+    signatures = {int.from_bytes(key.tobytes(), "little") for key in np.unique(keys)}
+    minimal: list[int] = []
+    for s in sorted(signatures, key=lambda x: (x.bit_count(), x)):
+        if not any(m & s == m for m in minimal):
+            minimal.append(s)
+    rows = [0] * len(inside)
+    for i, s in enumerate(sorted(minimal)):
+        for j in _indices(s):
+            rows[j] |= 1 << i
+    return rows, len(minimal)
+
+
+def _bits(word: int) -> list[int]:
+    """The set bits of `word`, lowest first, each as a power of two."""
+    out = []
+    while word:
+        low = word & -word
+        word ^= low
+        out.append(low)
+    return out
+
+
+def _indices(word: int) -> list[int]:
+    return [low.bit_length() - 1 for low in _bits(word)]
 
 
 def _branch_and_bound(rows: list[int], costs: list[int], universe: int,
@@ -237,7 +372,8 @@ def _integer_program(rows: list[int], costs: list[int], points: int) -> list[int
 # ---------------------------------------------------------------- heuristic
 
 
-def _heuristic(on: list[int], off: list[int], n: int, budget: int) -> tuple[Cube, ...]:
+def _heuristic(on: list[int], off: list[int], n: int, budget: int,
+               cost: Callable[[Cube], int]) -> tuple[Cube, ...]:
     words = (n + 63) // 64 or 1
     on_bits = _pack(on, words)
     off_bits = _pack(off, words)
@@ -253,7 +389,7 @@ def _heuristic(on: list[int], off: list[int], n: int, budget: int) -> tuple[Cube
         work += 0 if hurry else careful
         cover.append(cube)
         covered |= _contains(on_bits, cube, words)
-    return _irredundant(on, cover)
+    return _irredundant(on, cover, cost)
 
 
 def _expand(m: int, n: int, on_bits: np.ndarray, off_bits: np.ndarray, wanted: np.ndarray,
@@ -281,14 +417,15 @@ def _expand(m: int, n: int, on_bits: np.ndarray, off_bits: np.ndarray, wanted: n
         mask ^= best[1]
 
 
-def _irredundant(on: list[int], cover: list[Cube]) -> tuple[Cube, ...]:
+def _irredundant(on: list[int], cover: list[Cube],
+                 cost: Callable[[Cube], int]) -> tuple[Cube, ...]:
     """Drop cubes whose ON states the others cover, the costliest first."""
-    kept = sorted(set(cover), key=lambda c: (-c.cost(), c))
+    kept = sorted(set(cover), key=lambda c: (-cost(c), c))
     for cube in list(kept):
         others = [c for c in kept if c != cube]
         if all(any(c.covers(s) for c in others) for s in on if cube.covers(s)):
             kept = others
-    return tuple(sorted(kept, key=lambda c: (c.cost(), c)))
+    return tuple(sorted(kept, key=lambda c: (cost(c), c)))
 
 
 def _pack(states: list[int], words: int) -> np.ndarray:

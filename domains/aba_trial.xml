@@ -4,123 +4,56 @@
     <Fallback>
       <Sequence>
         <Inverter>
-          <Response_Incorrect name="(response incorrect)" />
+          <Last_Start name="(last start)" />
         </Inverter>
         <Inverter>
-          <Response_Silent name="(response silent)" />
+          <Last_Praise name="(last praise)" />
         </Inverter>
-        <Fallback>
-          <Last_Sd name="(last sd)" />
-          <Prompted_Happy name="(prompted happy)" />
-          <Prompted_Surprised name="(prompted surprised)" />
-          <Prompted_Tired name="(prompted tired)" />
-          <Prompted_Sad name="(prompted sad)" />
-          <Prompted_Scared name="(prompted scared)" />
-          <Prompted_Angry name="(prompted angry)" />
-        </Fallback>
+        <Response_Correct name="(response correct)" />
         <Praise name="(praise)" />
       </Sequence>
       <Sequence>
-        <Target_Surprised name="(target surprised)" />
-        <Inverter>
-          <Prompts_K3 name="(prompts k3)" />
-        </Inverter>
+        <Trial_T9 name="(trial t9)" />
         <Fallback>
-          <Last_Sd name="(last sd)" />
-          <Prompted_Happy name="(prompted happy)" />
-          <Prompted_Surprised name="(prompted surprised)" />
-          <Prompted_Tired name="(prompted tired)" />
-          <Prompted_Sad name="(prompted sad)" />
-          <Prompted_Scared name="(prompted scared)" />
-          <Prompted_Angry name="(prompted angry)" />
+          <Prompts_K3 name="(prompts k3)" />
+          <Last_Start name="(last start)" />
+          <Last_Praise name="(last praise)" />
         </Fallback>
+      </Sequence>
+      <Sequence>
+        <Fallback>
+          <Prompts_K3 name="(prompts k3)" />
+          <Last_Start name="(last start)" />
+          <Last_Praise name="(last praise)" />
+        </Fallback>
+        <Sd name="(sd)" />
+      </Sequence>
+      <Sequence>
+        <Target_Happy name="(target happy)" />
+        <Prompt_Happy name="(prompt happy)" />
+      </Sequence>
+      <Sequence>
+        <Target_Surprised name="(target surprised)" />
         <Prompt_Surprised name="(prompt surprised)" />
       </Sequence>
       <Sequence>
         <Target_Tired name="(target tired)" />
-        <Inverter>
-          <Prompts_K3 name="(prompts k3)" />
-        </Inverter>
-        <Fallback>
-          <Last_Sd name="(last sd)" />
-          <Prompted_Happy name="(prompted happy)" />
-          <Prompted_Surprised name="(prompted surprised)" />
-          <Prompted_Tired name="(prompted tired)" />
-          <Prompted_Sad name="(prompted sad)" />
-          <Prompted_Scared name="(prompted scared)" />
-          <Prompted_Angry name="(prompted angry)" />
-        </Fallback>
         <Prompt_Tired name="(prompt tired)" />
       </Sequence>
       <Sequence>
         <Target_Sad name="(target sad)" />
-        <Inverter>
-          <Prompts_K3 name="(prompts k3)" />
-        </Inverter>
-        <Fallback>
-          <Last_Sd name="(last sd)" />
-          <Prompted_Happy name="(prompted happy)" />
-          <Prompted_Surprised name="(prompted surprised)" />
-          <Prompted_Tired name="(prompted tired)" />
-          <Prompted_Sad name="(prompted sad)" />
-          <Prompted_Scared name="(prompted scared)" />
-          <Prompted_Angry name="(prompted angry)" />
-        </Fallback>
         <Prompt_Sad name="(prompt sad)" />
       </Sequence>
       <Sequence>
         <Target_Scared name="(target scared)" />
-        <Inverter>
-          <Prompts_K3 name="(prompts k3)" />
-        </Inverter>
-        <Fallback>
-          <Last_Sd name="(last sd)" />
-          <Prompted_Happy name="(prompted happy)" />
-          <Prompted_Surprised name="(prompted surprised)" />
-          <Prompted_Tired name="(prompted tired)" />
-          <Prompted_Sad name="(prompted sad)" />
-          <Prompted_Scared name="(prompted scared)" />
-          <Prompted_Angry name="(prompted angry)" />
-        </Fallback>
         <Prompt_Scared name="(prompt scared)" />
       </Sequence>
-      <Sequence>
-        <Target_Angry name="(target angry)" />
-        <Inverter>
-          <Prompts_K3 name="(prompts k3)" />
-        </Inverter>
-        <Fallback>
-          <Last_Sd name="(last sd)" />
-          <Prompted_Happy name="(prompted happy)" />
-          <Prompted_Surprised name="(prompted surprised)" />
-          <Prompted_Tired name="(prompted tired)" />
-          <Prompted_Sad name="(prompted sad)" />
-          <Prompted_Scared name="(prompted scared)" />
-          <Prompted_Angry name="(prompted angry)" />
-        </Fallback>
-        <Prompt_Angry name="(prompt angry)" />
-      </Sequence>
-      <Sequence>
-        <Inverter>
-          <Prompts_K3 name="(prompts k3)" />
-        </Inverter>
-        <Fallback>
-          <Last_Sd name="(last sd)" />
-          <Prompted_Happy name="(prompted happy)" />
-          <Prompted_Surprised name="(prompted surprised)" />
-          <Prompted_Tired name="(prompted tired)" />
-          <Prompted_Sad name="(prompted sad)" />
-          <Prompted_Scared name="(prompted scared)" />
-          <Prompted_Angry name="(prompted angry)" />
-        </Fallback>
-        <Prompt_Happy name="(prompt happy)" />
-      </Sequence>
-      <Trial_T9 name="(trial t9)" />
-      <Sd name="(sd)" />
+      <Prompt_Angry name="(prompt angry)" />
     </Fallback>
   </BehaviorTree>
   <TreeNodesModel>
-    <Condition ID="Last_Sd" />
+    <Condition ID="Last_Praise" />
+    <Condition ID="Last_Start" />
     <Action ID="Praise" />
     <Action ID="Prompt_Angry" />
     <Action ID="Prompt_Happy" />
@@ -128,17 +61,10 @@
     <Action ID="Prompt_Scared" />
     <Action ID="Prompt_Surprised" />
     <Action ID="Prompt_Tired" />
-    <Condition ID="Prompted_Angry" />
-    <Condition ID="Prompted_Happy" />
-    <Condition ID="Prompted_Sad" />
-    <Condition ID="Prompted_Scared" />
-    <Condition ID="Prompted_Surprised" />
-    <Condition ID="Prompted_Tired" />
     <Condition ID="Prompts_K3" />
-    <Condition ID="Response_Incorrect" />
-    <Condition ID="Response_Silent" />
+    <Condition ID="Response_Correct" />
     <Action ID="Sd" />
-    <Condition ID="Target_Angry" />
+    <Condition ID="Target_Happy" />
     <Condition ID="Target_Sad" />
     <Condition ID="Target_Scared" />
     <Condition ID="Target_Surprised" />

@@ -8,8 +8,20 @@
         <MirrorIntro name="(mirror-intro)" />
       </Sequence>
       <Sequence>
+        <Step_Prompted name="(step prompted)" />
+        <Wait name="(wait)" />
+      </Sequence>
+      <Sequence>
+        <Step_Graded name="(step graded)" />
+        <Band_Correct name="(band correct)" />
+        <Praise name="(praise)" />
+      </Sequence>
+      <Sequence>
+        <Step_Graded name="(step graded)" />
+        <Feedback name="(feedback)" />
+      </Sequence>
+      <Sequence>
         <Phase_Trial2a name="(phase trial2a)" />
-        <Step_Ready name="(step ready)" />
         <Inverter>
           <FirstCorrect name="(first-correct)" />
         </Inverter>
@@ -17,22 +29,9 @@
       </Sequence>
       <Sequence>
         <Phase_Trial2b name="(phase trial2b)" />
-        <Step_Ready name="(step ready)" />
         <MoreTime name="(more-time)" />
       </Sequence>
-      <Sequence>
-        <Step_Ready name="(step ready)" />
-        <Demonstrate name="(demonstrate)" />
-      </Sequence>
-      <Sequence>
-        <Step_Prompted name="(step prompted)" />
-        <Wait name="(wait)" />
-      </Sequence>
-      <Sequence>
-        <Band_Correct name="(band correct)" />
-        <Praise name="(praise)" />
-      </Sequence>
-      <Feedback name="(feedback)" />
+      <Demonstrate name="(demonstrate)" />
     </Fallback>
   </BehaviorTree>
   <TreeNodesModel>
@@ -48,8 +47,8 @@
     <Condition ID="Phase_Trial2a" />
     <Condition ID="Phase_Trial2b" />
     <Action ID="Praise" />
+    <Condition ID="Step_Graded" />
     <Condition ID="Step_Prompted" />
-    <Condition ID="Step_Ready" />
     <Action ID="Wait" />
   </TreeNodesModel>
 </root>

@@ -28,8 +28,7 @@ class Meter:
 
     def orders(self, tried: int, budget: int) -> None:
         if tried % 10 == 0:
-            self._show(f"searching the tree: {tried} of at most {budget} orders of its "
-                       "children tried")
+            self._show(f"searching the tree: {tried} of at most {budget} children priced")
 
     def files(self, count: int, total: int) -> None:
         if count % 10 == 0:

@@ -65,9 +65,11 @@ def register(commands: Commands) -> None:
     compile_parser.add_argument("--no-reorder", action="store_true",
                                 help="keep the root's children in action order")
     compile_parser.add_argument("--orders", type=positive(int), default=MAX_ORDERS, metavar="N",
-                                help="orders of the root's children to try when there are too "
-                                     f"many to try all (default {MAX_ORDERS}; more may find a "
-                                     "smaller tree, slower)")
+                                help="the tree search's work, in orders of the root's children "
+                                     "(one condition to minimize per child, per order): within "
+                                     "it every order is tried (as subsets), beyond it a local "
+                                     f"search (default {MAX_ORDERS}; more may find a smaller "
+                                     "tree, slower)")
     compile_parser.add_argument("--terminal", choices=[t.value for t in Terminal],
                                 default=Terminal.NO_ACTION.value,
                                 help="where the task is over (terminal goal states, dead "

@@ -211,7 +211,7 @@ MANY_TIES = "(define (domain ties) (:predicates (a) (b) (c) (d))\n" + "\n".join(
 
 
 def test_the_tree_does_not_depend_on_the_clock(monkeypatch: pytest.MonkeyPatch) -> None:
-    # Eight actions with ties: beyond the exhaustive order search, so the local search runs.
+    # Eight actions with ties: the search over subsets, then the local search over orders.
     # A slow machine (here: a clock that jumps an hour per reading) gets the same tree.
     import time
 
@@ -219,5 +219,5 @@ def test_the_tree_does_not_depend_on_the_clock(monkeypatch: pytest.MonkeyPatch) 
     clock = iter(range(0, 10**9, 3600))
     monkeypatch.setattr(time, "monotonic", lambda: float(next(clock)))
     again = compile_text("ties", MANY_TIES).synthesis
-    assert first.orders_tried > 2  # the two first guesses, then the local search
-    assert again.tree == first.tree and again.orders_tried == first.orders_tried
+    assert first.work > 8  # more covers than one order's
+    assert again.tree == first.tree and again.work == first.work

@@ -90,25 +90,25 @@ def test_random_domains_compile_to_verified_trees_with_groups(text: str) -> None
 
 @pytest.mark.slow
 def test_the_aba_tree_reads_the_behaviour_group_as_two_values() -> None:
-    """The bundled ABA trial's `(last …)`/`(prompted …)` group: "any of the SD and the six
-    prompts" is written as "NOT (start or praise)" with `groups` (94 nodes without)."""
+    """The bundled ABA trial's `(last …)`/`(prompted …)` group: the SD comes after "the
+    start or praise", two of its nine values, with or without `groups` (the search merges
+    the values no optimal action tells apart; before it did, the tree wrote the other seven
+    and took 94 nodes, 63 with `groups`)."""
     definitions = parse((ROOT / "domains" / "aba_trial.ppddl").read_text(encoding="utf-8"))
     domain = next(d for d in definitions if isinstance(d, Domain))
     problem = next((d for d in definitions if isinstance(d, Problem)), None)
     plain = pipeline.run(domain, problem, Options(discount=1.0))
     grouped = pipeline.run(domain, problem, Options(discount=1.0, groups=True))
     assert plain.synthesis is not None and grouped.synthesis is not None
-    assert grouped.synthesis.nodes <= 63 < plain.synthesis.nodes
+    assert grouped.synthesis.nodes <= plain.synthesis.nodes <= 36
     assert plain.mdp is not None and plain.solution is not None
     picks = verify(grouped.synthesis.tree, plain.mdp, plain.solution)
     assert picks == verify(plain.synthesis.tree, plain.mdp, plain.solution)
-    names = [n.name for n in grouped.synthesis.tree.root.walk() if n.kind == "Condition"]
-    assert "(last start)" in names and "(prompted happy)" not in names
-
-    def inverted_fallbacks(tree: object) -> int:
-        return sum(1 for n in tree.root.walk()  # type: ignore[attr-defined]
-                   if n.tag == "Inverter" and n.children[0].tag == "Fallback")
-
+    for run in (plain, grouped):
+        assert run.synthesis is not None
+        names = [n.name for n in run.synthesis.tree.root.walk() if n.kind == "Condition"]
+        assert {"(last start)", "(last praise)"} <= set(names)
+        assert not any(name.startswith("(prompted") for name in names)
     # DESIGN §6's shape by default: negative literals under an Inverter, nothing more
-    assert inverted_fallbacks(plain.synthesis.tree) == 0
-    assert inverted_fallbacks(grouped.synthesis.tree) > 0
+    assert not any(n.tag == "Inverter" and n.children[0].tag == "Fallback"
+                   for n in plain.synthesis.tree.root.walk())
