@@ -110,9 +110,10 @@ def tree_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--no-reorder", action="store_true",
                        help="keep the root's children in action order")
     group.add_argument("--orders", type=positive(int), default=MAX_ORDERS, metavar="N",
-                       help="orders of the root's children to try when there are too many "
-                            f"to try all (default {MAX_ORDERS}; more may find a smaller "
-                            "tree, slower)")
+                       help="the tree search's work, in orders of the root's children (one "
+                            "condition to minimize per child, per order): within it every "
+                            "order is tried (as subsets), beyond it a local search (default "
+                            f"{MAX_ORDERS}; more may find a smaller tree, slower)")
     group.add_argument("--terminal", choices=[t.value for t in Terminal],
                        default=Terminal.NO_ACTION.value,
                        help="where the task is over (terminal goal states, dead ends): the "
