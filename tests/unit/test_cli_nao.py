@@ -194,7 +194,8 @@ def test_study_prompting_is_byte_identical_for_a_seed(tmp_path: Path,
 
 def tiny_pilot_world(tmp_path: Path) -> Path:
     text = kid.default_config_text()
-    for key, value in (("adults", "1"), ("children", "1"), ("repetitions", "1")):
+    for key, value in (("adults", "1"), ("children", "1"), ("repetitions", "1"),
+                       ("negatives", "1")):
         text = re.sub(rf"^{key} = \d+", f"{key} = {value}", text, count=1, flags=re.M)
     world = tmp_path / "tiny_pilot.toml"
     world.write_text(text)
@@ -209,7 +210,7 @@ def test_study_imitation_is_byte_identical_for_a_seed(tmp_path: Path,
     made = []
     for name, seed in (("a", 2), ("b", 2)):
         status, out, err = run(["study", "nao-imitation", "--asd", "1", "--td", "1", "--seed",
-                                str(seed), "--world", str(world), "--out",
+                                str(seed), "--world", str(world), "--pilots", "2", "--out",
                                 str(tmp_path / name)], capsys)
         assert status == 0, err
         made.append(study_files(tmp_path / name))
@@ -224,7 +225,9 @@ def test_study_imitation_is_byte_identical_for_a_seed(tmp_path: Path,
         assert [len(s["gestures"]) for s in child["sessions"]] == [2, 2]
         assert sorted(g for s in child["sessions"] for g in s["gestures"]) == sorted(
             ["wave", "raise-one", "raise-two", "reach-out"])
-    assert "grader pilot: 8 recordings, accuracy" in out
+    assert results["pilot"]["pilots"] == 2 and len(results["pilot"]["per_pilot"]) == 2
+    assert results["pilot"]["negative_recordings"] > 0
+    assert "grader pilot (synthetic recordings), 2 pilots: recognition" in out
     assert "## Grader validation pilot" in made[0]["report.md"].decode()
 
 
