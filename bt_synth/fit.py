@@ -65,9 +65,14 @@ MAX_DECIMALS = 12
 EXAMPLES = 5
 """Mismatches kept per kind, with where they are in the logs."""
 CREDIBLE = 0.95
+MAX_PRIOR = 1e6
+UNITS_SHOWN = 12
+"""A larger prior says the data do not count: refused rather than written back (issue 26)."""
 IDLE = "idle"
 SEVERAL = "several actions at once"
 UNFINISHED = "unfinished at the end of the log"
+ENDED = "unfinished at the end of its episode"
+UNKNOWN = ("unknown action", "unknown atom")
 
 
 class LogError(BtsynthError):
@@ -84,6 +89,7 @@ class Transition:
     action: str
     next_true_atoms: tuple[str, ...]
     where: str = ""
+    unit: str = ""  # the session and episode it belongs to (`log.json session 2 episode 7`)
 
 
 @dataclass(frozen=True, slots=True)
@@ -125,6 +131,21 @@ class NodeFit:
 
 
 @dataclass(frozen=True)
+class Unit:
+    """One session or episode of the logs: its transitions, how many the model explains,
+    and the numbers (line:col of their `probabilistic`) its explained transitions inform."""
+
+    unit: str
+    transitions: int
+    explained: int
+    informs: tuple[str, ...]
+
+    def as_json(self) -> dict[str, object]:
+        return {"unit": self.unit, "transitions": self.transitions,
+                "explained": self.explained, "informs": list(self.informs)}
+
+
+@dataclass(frozen=True)
 class Fit:
     """The fitted nodes, and what the data could not explain or tell apart."""
 
@@ -139,6 +160,7 @@ class Fit:
     converged: bool
     notes: tuple[str, ...] = ()
     unknown_atoms: tuple[str, ...] = field(default=())
+    units: tuple[Unit, ...] = ()
 
     def as_json(self) -> dict[str, object]:
         return {
@@ -150,24 +172,52 @@ class Fit:
             "nodes": [_node_json(n) for n in self.nodes],
             "no_data": [_where(n.node) for n in self.nodes if not n.has_data],
             "confounded": list(self.confounded), "unknown_atoms": list(self.unknown_atoms),
-            "notes": list(self.notes),
+            "notes": list(self.notes), "units": [u.as_json() for u in self.units],
         }
 
 
 def fit(grounding: Grounding, transitions: Iterable[Transition], prior: float = 1.0,
-        texts: Mapping[str, str] | None = None) -> Fit:
-    """Posterior estimates of every `probabilistic` of `grounding`'s domain."""
-    if not prior > 0 or not math.isfinite(prior):
-        raise ModelError(f"the Dirichlet prior must be a positive number, not {prior}")
+        texts: Mapping[str, str] | None = None, *, skip_unknown: bool = False) -> Fit:
+    """Posterior estimates of every `probabilistic` of `grounding`'s domain.
+
+    An atom or an action of the logs that the model does not have is a `LogError` naming
+    it (a log of another model, a misspelling), unless `skip_unknown`: then the transitions
+    that hold one are left out and counted.  Logs that explain no transition at all are a
+    `LogError` too: a fit of nothing would write the model back as if it had been fitted.
+    """
+    if not prior > 0 or not math.isfinite(prior) or prior > MAX_PRIOR:
+        raise ModelError(f"the Dirichlet prior must be a number above 0 and at most "
+                         f"{MAX_PRIOR:g}, not {prior:g}")
     catalogue = Catalogue(grounding, texts)
     reader = _Reader(catalogue)
     observed: dict[tuple[int, int, int], int] = {}
+    units: dict[str, list[int]] = {}
+    informs: dict[str, set[int]] = {}
     seen = 0
     for t in transitions:
         seen += 1
+        tally = units.setdefault(t.unit, [0, 0])
+        tally[0] += 1
         key = reader.read(t)
         if key is not None:
             observed[key] = observed.get(key, 0) + 1
+            tally[1] += 1
+            informs.setdefault(t.unit, set()).update(
+                node for o in catalogue.outcomes(key[0], key[1]) for node, _ in o.choices)
+    unknown = {kind: reader.counts.get(kind, 0) for kind in UNKNOWN}
+    if any(unknown.values()) and not skip_unknown:
+        examples = [m for m in reader.mismatches if m.kind in UNKNOWN][:3]
+        raise LogError("the logs name what the model does not have: "
+                       + "; ".join(f"{m.where}: {m.detail}" for m in examples)
+                       + (f" (and {sum(unknown.values()) - len(examples)} more)"
+                          if sum(unknown.values()) > len(examples) else "")
+                       + "; are they logs of this model?  --skip-unknown leaves those "
+                         "transitions out, with a count")
+    if not observed:
+        raise LogError(f"the model explains none of the {seen} transitions of the logs "
+                       "(btsynth fit writes nothing it could not fit): "
+                       + (", ".join(f"{n} {k}" for k, n in sorted(reader.counts.items()))
+                          or "no transition"))
     em = EM(catalogue, observed, prior)
     counts, theta, iterations, converged = em.run()
     kept = em.kept()
@@ -177,10 +227,13 @@ def fit(grounding: Grounding, transitions: Iterable[Transition], prior: float = 
     notes = []
     if any(n.node.oneof and n.has_data for n in nodes):
         notes.append("a oneof has no numbers written: its estimates are reported, not written")
+    node_where = [f"{node.span.line}:{node.span.column}" for node in catalogue.nodes]
     return Fit(nodes, prior, seen, sum(observed.values()),
                tuple(reader.mismatches), dict(reader.counts),
                em.confounded() + em.unidentified(em.theta, em.counts), iterations,
-               converged, tuple(notes), tuple(sorted(reader.unknown)))
+               converged, tuple(notes), tuple(sorted(reader.unknown)),
+               tuple(Unit(u, n, k, tuple(node_where[i] for i in sorted(informs.get(u, ()))))
+                     for u, (n, k) in units.items()))
 
 
 # ---------------------------------------------------------------- reading transitions
@@ -194,8 +247,11 @@ def from_steps(steps: Sequence[object], source: str = "") -> tuple[list[Transiti
     A decision runs from the tick the root starts to the tick it returns other than
     RUNNING (every tick when actions take one tick).  It is a transition when it ticked
     exactly one action: from the atoms true when it started to those of the next step.
-    One that ticked no action (`IDLE`), several (`SEVERAL`, a parallel node) or ended with
-    the log (`UNFINISHED`) is left out and counted.
+    Steps that carry a `session` or an `episode` belong to it, and a transition never
+    joins two: a decision whose next step is in another one ended with its episode
+    (`ENDED`), unless the world logged the episode's last state (a step marked `end`,
+    where no decision starts).  One that ticked no action (`IDLE`), several (`SEVERAL`, a
+    parallel node) or ended with the log (`UNFINISHED`) is left out and counted too.
     """
     result: list[Transition] = []
     skipped: dict[str, int] = {}
@@ -210,27 +266,48 @@ def from_steps(steps: Sequence[object], source: str = "") -> tuple[list[Transiti
                            "as \"(hit)\")")
         return tuple(value)
 
+    def unit(i: int) -> tuple[object, object]:
+        step = steps[i]
+        assert isinstance(step, dict)
+        return step.get("session"), step.get("episode")
+
+    def label(i: int) -> str:
+        session, episode = unit(i)
+        parts = [source] + ([f"session {session}"] if session is not None else []) + \
+            ([f"episode {episode}"] if episode is not None else [])
+        return " ".join(p for p in parts if p)
+
+    def skip(reason: str) -> None:
+        skipped[reason] = skipped.get(reason, 0) + 1
+
     for i, step in enumerate(steps):
         atoms(i)
         assert isinstance(step, dict)
+        if step.get("end"):  # the episode's last state: an end, not a decision
+            if actions:
+                skip(ENDED)
+            actions, start = [], None
+            continue
         ticked = step.get("actions", [])
         if not isinstance(ticked, list):
             raise LogError(f"{source}: step {i}: actions are a list")
         if start is None:
             start = i
         actions += [str(a) for a in ticked if str(a) not in actions]
-        if step.get("status") == "RUNNING":
+        if step.get("status") == "RUNNING" and (i + 1 >= len(steps) or unit(i + 1) == unit(i)):
             continue
-        reason = IDLE if not actions else SEVERAL if len(actions) > 1 \
-            else UNFINISHED if i + 1 >= len(steps) else None
-        if reason is None:
-            result.append(Transition(atoms(start), actions[0], atoms(i + 1),
-                                     f"{source}: step {start}"))
+        if not actions:
+            skip(IDLE)
+        elif len(actions) > 1:
+            skip(SEVERAL)
+        elif i + 1 >= len(steps):
+            skip(UNFINISHED)
+        elif unit(i + 1) != unit(start):
+            skip(ENDED)
         else:
-            skipped[reason] = skipped.get(reason, 0) + 1
+            result.append(Transition(atoms(start), actions[0], atoms(i + 1),
+                                     f"{source}: step {start}", label(start)))
         actions, start = [], None
-    if actions:
-        skipped[UNFINISHED] = skipped.get(UNFINISHED, 0) + 1
     return result, skipped
 
 
@@ -255,6 +332,8 @@ class _Reader:
         self.mismatches: list[Mismatch] = []
         self.counts: dict[str, int] = {}
         self.unknown: set[str] = set()
+        self.missing: str | None = None
+        self.known = {atom_key(atom_text(a)) for a in g.atoms}
         self._explained: dict[tuple[int, int, int], bool] = {}
         self._keys: dict[str, str] = {}
 
@@ -272,8 +351,9 @@ class _Reader:
             v = self.variables.get(key)
             if v is not None:
                 s |= 1 << v
-            elif key not in self.static:
+            elif key not in self.static and key not in self.known:
                 self.unknown.add(key)
+                self.missing = key
         return s
 
     def valid(self, s: int) -> bool:
@@ -289,7 +369,11 @@ class _Reader:
             self._miss("unknown action", t.where, f"{t.action} is no ground action of the "
                                                  "model")
             return None
+        self.missing = None
         s, s2 = self.state(t.true_atoms), self.state(t.next_true_atoms)
+        if self.missing is not None:
+            self._miss("unknown atom", t.where, f"{self.missing} is no atom of the model")
+            return None
         for label, x in (("before", s), ("after", s2)):
             if not self.valid(x):
                 self._miss("invalid state", t.where, f"the state {label} {t.action} breaks a "
@@ -442,6 +526,15 @@ def describe(result: Fit) -> str:
     if missing:
         lines.append(f"no data ({len(missing)} probabilistic, numbers kept): "
                      + ", ".join(f"{n.node.span.line}:{n.node.span.column}" for n in missing))
+    if len(result.units) > 1:
+        lines.append(f"per session and episode ({len(result.units)}): transitions, explained, "
+                     "the probabilistics they inform")
+        for u in result.units[:UNITS_SHOWN]:
+            lines.append(f"  {u.unit or '(the log)'}: {u.transitions}, {u.explained}; "
+                         + (", ".join(u.informs) or "none"))
+        if len(result.units) > UNITS_SHOWN:
+            lines.append(f"  (and {len(result.units) - UNITS_SHOWN} more: --report FILE.json "
+                         "has them all)")
     lines += [f"note: {c}" for c in result.confounded]
     if result.unknown_atoms:
         lines.append(f"note: {len(result.unknown_atoms)} atoms of the logs are not in the "

@@ -79,6 +79,7 @@ class ModelWorld(World):
     unavailable: int = field(default=0, init=False)  # actions ticked it cannot take there
     _return: float = field(default=0.0, init=False)
     _taken: int | None = field(default=None, init=False)
+    _ending: bool = field(default=False, init=False)  # this step shows an episode's end
     _reward: float = field(default=0.0, init=False)
     _keys: list[frozenset[str]] = field(default_factory=list, init=False)
     _actions: dict[str, int] = field(default_factory=dict, init=False)
@@ -110,7 +111,16 @@ class ModelWorld(World):
         return tuple(sorted(self.model.true_atoms[self.current]))
 
     def advance(self, period: float) -> bool:
-        """Move to the successor the tree's action drew; end the episode where it ends."""
+        """Move to the successor the tree's action drew; end the episode where it ends.
+
+        An episode's last state is logged once more, as a step marked `end` where the world
+        takes no action, so that its last transition is in the log (and `fit` joins no two
+        episodes); then the next episode starts."""
+        if self._ending:
+            self._ending, self._taken = False, None
+            self.episode += 1
+            self.current, self.step, self._return = self.start, 0, 0.0
+            return self.episode < self.episodes
         taken = self._taken
         self._taken = None
         ended = True
@@ -125,15 +135,18 @@ class ModelWorld(World):
         if ended:
             self.returns.append(self._return)
             self.lengths.append(self.step)
-            self.episode += 1
-            self.current, self.step, self._return = self.start, 0, 0.0
-        return self.episode < self.episodes
+            self._ending = True
+        return True
 
     def state(self) -> dict[str, object]:
         """This tick, for the log: the episode, its step, and the expected reward R(s, a)
         of the action taken (the model's probability-weighted reward, not a sample)."""
-        return {"episode": self.episode, "step": self.step,
-                "expected_reward": self._reward if self._taken is not None else 0.0}
+        data: dict[str, object] = {
+            "episode": self.episode, "step": self.step,
+            "expected_reward": self._reward if self._taken is not None else 0.0}
+        if self._ending:
+            data["end"] = True
+        return data
 
     # -- bindings
 
@@ -141,6 +154,8 @@ class ModelWorld(World):
         return _key(leaf.spec.name or leaf.model_id) in self._keys[self.current]
 
     def _take(self, leaf: Leaf) -> Status:
+        if self._ending:  # between two episodes: nothing the robot does counts
+            return SUCCESS
         if self._taken is not None:  # a second action in one tick: the world takes one
             return FAILURE
         a = self._actions[_key(leaf.spec.name or leaf.model_id)]

@@ -29,10 +29,12 @@ def register(commands: Commands) -> None:
     fit_parser = commands.add_parser(
         "fit", help="estimate a model's probabilities from session logs",
         description="Estimate every probabilistic effect of DOMAIN from the transitions in "
-                    "LOGS (simulate --json output, or JSON lines of true_atoms, action, "
-                    "next_true_atoms): posterior means under a Dirichlet prior, by EM where "
-                    "branches reach the same state.  Writes DOMAIN's file with only those "
-                    "numbers changed.")
+                    "LOGS (simulate --json output, JSON lines of true_atoms, action, "
+                    "next_true_atoms, or a tracker's CSV: a session column, an action "
+                    "column, a 1/0 column per atom, a row per decision): posterior means "
+                    "under a Dirichlet prior, by EM where branches reach the same state.  "
+                    "Every file, session and episode is a unit of its own: no transition "
+                    "joins two.  Writes DOMAIN's file with only those numbers changed.")
     model_arguments(fit_parser, positional=True)
     fit_parser.add_argument("logs", type=Path, nargs="+", metavar="LOGS")
     fit_parser.add_argument("-o", "--output", type=Path, required=True, metavar="FITTED",
@@ -41,7 +43,11 @@ def register(commands: Commands) -> None:
                             help="symmetric Dirichlet prior of each probabilistic (default 1: "
                                  "uniform, Laplace's rule; 0.5 is Jeffreys')")
     fit_parser.add_argument("--report", type=Path, metavar="FILE",
-                            help="write the counts, estimates and intervals (.json, or text)")
+                            help="write the counts, estimates and intervals, and per session "
+                                 "and episode which numbers it informed (.json, or text)")
+    fit_parser.add_argument("--skip-unknown", action="store_true",
+                            help="leave out, with a count, the transitions that name an atom "
+                                 "or an action the model does not have (default: an error)")
     fit_parser.set_defaults(run=fit)
 
     sens_parser = commands.add_parser(
@@ -85,7 +91,8 @@ def fit(args: argparse.Namespace) -> int:
     if not transitions:
         raise BtsynthError("the logs hold no transition (a state, one action, the next state)")
     texts = _texts(result)
-    fitted = fitting.fit(result.grounding, transitions, args.prior, texts)
+    fitted = fitting.fit(result.grounding, transitions, args.prior, texts,
+                         skip_unknown=args.skip_unknown)
     sys.stdout.write(f"read {len(transitions)} transitions from {len(logs)} "
                      f"log{'s' if len(logs) > 1 else ''}"
                      + (" (left out: " + ", ".join(f"{n} {k}" for k, n in sorted(skipped.items()))
@@ -140,6 +147,8 @@ def read_log(text: str, path: str, skipped: dict[str, int]) -> list[Transition]:
     if isinstance(whole, list):
         rows: list[Any] = whole
         lines = list(range(1, len(rows) + 1))
+    elif not stripped.startswith(("{", "[")):
+        return _tracker_csv(text, path)
     else:
         rows, lines = [], []
         for number, line in enumerate(text.splitlines(), start=1):
@@ -156,9 +165,54 @@ def read_log(text: str, path: str, skipped: dict[str, int]) -> list[Transition]:
         if not isinstance(row, dict) or not {"true_atoms", "action", "next_true_atoms"} <= set(row):
             raise BtsynthError(f"{path}:{number}: a transition has true_atoms, action and "
                                "next_true_atoms (or give the JSON of simulate --json)")
+        unit = " ".join(f"{k} {row[k]}" for k in ("session", "episode") if k in row)
         result.append(Transition(_atoms(row["true_atoms"], path, number), str(row["action"]),
                                  _atoms(row["next_true_atoms"], path, number),
-                                 f"{path}:{number}"))
+                                 f"{path}:{number}", f"{path} {unit}".strip()))
+    return result
+
+
+def _tracker_csv(text: str, path: str) -> list[Transition]:
+    """A tracker's CSV: a header with `session`, `action` and one column per atom (1/0),
+    a row per decision in time order; row i and row i+1 of one session are a transition
+    with row i's action (a session's last row ends it)."""
+    import csv
+    import io
+
+    from bt_synth.fit import Transition
+    rows = [(n, r) for n, r in enumerate(csv.reader(io.StringIO(text)), 1)
+            if any(c.strip() for c in r)]
+    if not rows:
+        return []
+    (_, header), body = rows[0], rows[1:]
+    names = [c.strip() for c in header]
+    lowered = [n.casefold() for n in names]
+    if "session" not in lowered or "action" not in lowered:
+        raise BtsynthError(f"{path}:1: a CSV log needs a session and an action column "
+                           "(and a 1/0 column per atom)")
+    s_col, a_col = lowered.index("session"), lowered.index("action")
+    atoms = [(i, "(" + " ".join(n.strip("() ").split()) + ")") for i, n in enumerate(names)
+             if i not in (s_col, a_col)]
+    parsed = []
+    for number, row in body:
+        if len(row) != len(names):
+            raise BtsynthError(f"{path}:{number}: {len(row)} cells, but the header has "
+                               f"{len(names)} columns")
+        true = []
+        for i, atom in atoms:
+            cell = row[i].strip().casefold()
+            if cell in ("1", "true", "yes"):
+                true.append(atom)
+            elif cell not in ("0", "false", "no", ""):
+                raise BtsynthError(f"{path}:{number}: cell '{row[i].strip()}' for {atom} is "
+                                   "not 1/0")
+        parsed.append((number, row[s_col].strip(), row[a_col].strip(), tuple(sorted(true))))
+    result = []
+    for (number, session, action, before), (_, next_session, _, after) in zip(parsed,
+                                                                              parsed[1:]):
+        if session == next_session and action:
+            result.append(Transition(before, f"({action.strip('() ')})", after,
+                                     f"{path}:{number}", f"{path} session {session}"))
     return result
 
 

@@ -258,11 +258,15 @@ def test_mismatches_are_counted_not_dropped() -> None:
         fit.Transition(exploit + ("(mood happy)",), "Press_P1",
                        exploit[:2] + ("(presses n1)",), "log:6"),
     ]
-    result = fit.fit(run.grounding, transitions, 1.0, texts)
-    assert result.transitions == 6 and result.explained == 2  # the model ID form is read
+    with pytest.raises(fit.LogError, match=r"log:3: \(jump\) is no ground action"):
+        fit.fit(run.grounding, transitions, 1.0, texts)
+    result = fit.fit(run.grounding, transitions, 1.0, texts, skip_unknown=True)
+    assert result.transitions == 6 and result.explained == 1
     assert result.mismatch_counts == {"unexplained": 1, "unknown action": 1,
-                                      "not applicable": 1, "invalid state": 1}
-    assert [m.where for m in result.mismatches] == ["log:2", "log:3", "log:4", "log:5"]
+                                      "not applicable": 1, "invalid state": 1,
+                                      "unknown atom": 1}
+    assert [m.where for m in result.mismatches] == ["log:2", "log:3", "log:4", "log:5",
+                                                    "log:6"]
     assert "+(presses n3)" in result.mismatches[0].detail
     assert result.unknown_atoms == ("(mood happy)",)
     text = fit.describe(result)
