@@ -323,17 +323,36 @@ class WaitValueUpdate(EntryUpdated):
     if_not_updated = RUNNING
 
 
-class Timeout(Decorator):
+class _Timed(Decorator):
+    """A decorator with one timer on the engine's clock: started with the node, cancelled
+    when it finishes or is halted."""
+
+    __slots__ = ("started", "timer")
+    started: bool
+    timer: int | None
+
+    def _cancel(self) -> None:
+        if self.timer is not None:
+            self.engine.cancel(self.timer)
+            self.timer = None
+
+    def halt(self) -> None:
+        self.started = False
+        self._cancel()
+        super().halt()
+
+
+class Timeout(_Timed):
     """BT.CPP's `Timeout`: tick the child; if it is still RUNNING `msec` after this node
     started, halt it (when the timer fires, between ticks), wake the tree up, and return
     FAILURE on the next tick without ticking the child.  `msec="0"` never expires."""
 
-    __slots__ = ("child_halted", "started", "timer")
+    __slots__ = ("child_halted",)
     PORTS = (input_port("msec", "unsigned int"),)
 
     def setup(self) -> None:
         self.started = self.child_halted = False
-        self.timer: int | None = None
+        self.timer = None
 
     def tick(self) -> Status:
         msec = milliseconds(self, "msec", "TimeoutNode")
@@ -360,27 +379,17 @@ class Timeout(Decorator):
             halt_child(child)
             self.engine.wake_up = True
 
-    def _cancel(self) -> None:
-        if self.timer is not None:
-            self.engine.cancel(self.timer)
-            self.timer = None
 
-    def halt(self) -> None:
-        self.started = False
-        self._cancel()
-        super().halt()
-
-
-class Delay(Decorator):
+class Delay(_Timed):
     """BT.CPP's `Delay`: RUNNING, without ticking the child, until `delay_msec` after this
     node started (the timer wakes the tree up); then tick the child until it finishes."""
 
-    __slots__ = ("complete", "started", "timer")
+    __slots__ = ("complete",)
     PORTS = (input_port("delay_msec", "unsigned int"),)
 
     def setup(self) -> None:
         self.started = self.complete = False
-        self.timer: int | None = None
+        self.timer = None
 
     def tick(self) -> Status:
         msec = milliseconds(self, "delay_msec", "DelayNode")
@@ -400,13 +409,6 @@ class Delay(Decorator):
         self.timer = None
         self.complete = True
         self.engine.wake_up = True
-
-    def halt(self) -> None:
-        self.started = False
-        if self.timer is not None:
-            self.engine.cancel(self.timer)
-            self.timer = None
-        super().halt()
 
 
 DECORATORS: dict[str, type[Node]] = {
