@@ -121,6 +121,9 @@ def report(results: Mapping[str, Any], figure_name: str = "aba.svg") -> str:
     study, main, paper = results["study"], results["main"], results["paper"]
     scores = main["scores"]
     out = ["# ABA emotion-recognition trial: learning from simulated demonstrations\n",
+           "Synthetic data (`btsynth study aba`): a simulated therapist, who follows the "
+           "model's rules with documented slips, and a simulated child; the accuracies are "
+           "not comparable with the paper's DNN on real sessions.\n",
            f"Model `{study['domain']}` (written tree {results['written_tree']['nodes']} "
            f"nodes), objective "
            + ("expected total reward (`--discount 1`)" if study["discount"] == 1 else

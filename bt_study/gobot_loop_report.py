@@ -246,6 +246,9 @@ def report(results: Mapping[str, Any]) -> str:
     """report.md: what was run, what happens, why, and the tables."""
     s = results["study"]
     parts = [f"# Closing GoBot's loop: fit, recompile, held out (seed {s['seed']})\n",
+             "Synthetic data (`btsynth study gobot-loop`): simulated children in the "
+             "simulated GoBot world, fitted and held out there; nothing here was measured on "
+             "children, and the numbers are not comparable with the paper's.\n",
              _what_was_run(results), "## What happens\n", _findings(results),
              "## Why\n", _why(results), "## What it depends on\n", _depends(results),
              "## The numbers\n", _numbers_table(results), _branch_table(results),

@@ -14,6 +14,7 @@ The MDP comes as plain arrays and names (`Model`): this package knows no compile
 from __future__ import annotations
 
 import bisect
+from collections.abc import Callable, Iterable
 import math
 import re
 from dataclasses import dataclass, field
@@ -51,6 +52,22 @@ def horizon_for(discount: float, tolerance: float = 1e-6) -> int | None:
     if discount >= 1:
         return None
     return math.ceil(math.log(tolerance) / math.log(discount))
+
+
+def registration_of(atoms: Iterable[str], actions: Iterable[str],
+                    holds: Callable[[Leaf], bool] | None = None,
+                    take: Callable[[Leaf], Status] | None = None) -> Registration:
+    """A model's leaves as a world registers them: its atoms as conditions, its actions as
+    actions (the callables are the world's; without them, a registration that only tells
+    kinds, as `btsynth diff --domain` reads a hand-written tree)."""
+    check = holds or (lambda leaf: False)
+    act = take or (lambda leaf: SUCCESS)
+    registration = Registration()
+    for atom in atoms:
+        registration.condition(atom, check)
+    for action in actions:
+        registration.action(action, act, act)
+    return registration
 
 
 @cache
@@ -98,14 +115,9 @@ class ModelWorld(World):
     def registration(self) -> Registration:
         """Every atom of the model as a condition, every action as an action (by PPDDL
         form: a leaf's name, else its model ID)."""
-        registration = Registration()
         atoms = dict.fromkeys(self.model.atoms)
         atoms.update(dict.fromkeys(a for state in self.model.true_atoms for a in state))
-        for atom in atoms:
-            registration.condition(atom, self._holds)
-        for action in self.model.actions:
-            registration.action(action, self._take, self._take)
-        return registration
+        return registration_of(atoms, self.model.actions, self._holds, self._take)
 
     def observe(self) -> tuple[str, ...]:
         return tuple(sorted(self.model.true_atoms[self.current]))

@@ -68,6 +68,9 @@ def test_the_readme_sequence_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatc
     assert set(results["tests"]) == {"turns_per_minute", "prompts_per_turn", "time_on_task"}
     assert len(list((folder / "study" / "records").glob("*.json"))) == 12 * 3
     assert "92.2 % of optimal" in printed[1]  # the diff, as the README says
+    # Under the model, the hand-written tree's undeclared leaves get the model's kinds,
+    # as `simulate model` binds them: 2 conditions and 3 actions.
+    assert re.search(r"Action\s+3\s+4\n\s+Condition\s+2\s+4", printed[1]), printed[1]
     refit = (folder / "refit.xml").read_text()
     assert "(wait)" in refit and "(prompt)" not in refit  # as the README says
     turns = results["tests"]["turns_per_minute"]["descriptives"]

@@ -136,6 +136,28 @@ def diff(args: argparse.Namespace) -> int:
     from bt_synth import diff, summary
     labels = read_labels(args.labels)
     a, b = read_tree(args.a, labels), read_tree(args.b, labels)
+    solved = None
+    if args.domain is not None:  # the trees' leaves bound as `simulate model` binds them
+        from bt_runtime.engine import SUCCESS
+        from bt_runtime.mocks.model import registration_of
+        from bt_runtime.spec import check_one_tick
+        from bt_runtime.world import bind
+        from bt_synth.ground import atom_text
+        from bt_synth.pipeline import Stage
+        for tree, path in ((a, args.a), (b, args.b)):
+            check_one_tick(tree.root, str(path))
+        solved, _ = run_model(args, Stage.SOLVE, args.domain, args.problem)
+        g = solved.mdp.grounding
+        atoms = [atom_text(x) for x in (*g.atoms, *g.static)]
+        registration = registration_of(atoms, [x.text for x in g.actions])
+        # A leaf the model lacks keeps the kind it declares (the behaviour says so below);
+        # undeclared, it is a condition if it reads as an atom of the model's predicates.
+        registration.any_condition(lambda leaf: False, {a.strip("()").split()[0] for a in atoms
+                                                        if a.strip("()")})
+        registration.any_action(lambda leaf: SUCCESS, lambda leaf: SUCCESS)
+        a, b = bind(a, registration, str(args.a))[0], bind(b, registration, str(args.b))[0]
+    elif args.problem is not None:
+        raise BtsynthError("--problem needs --domain")
     distance, edits = diff.edit_distance(a.root, b.root)
     counts = (a.counts(), b.counts())
     sys.stdout.write(summary.structure(counts, distance, edits))
@@ -144,18 +166,10 @@ def diff(args: argparse.Namespace) -> int:
         "distance": distance,
         "edits": [{"kind": e.kind, "a": e.a, "b": e.b, "a_label": e.a_label,
                    "b_label": e.b_label} for e in edits if e.kind != "match"]}}
-    if args.domain is not None:
-        from bt_runtime.spec import check_one_tick
-        from bt_synth.pipeline import Stage
-        for tree, path in ((a, args.a), (b, args.b)):
-            check_one_tick(tree.root, str(path))
-        solved, _ = run_model(args, Stage.SOLVE, args.domain, args.problem)
-        model = solved.mdp
-        found = diff.behaviour(a, b, model, solved.solution)
-        sys.stdout.write(summary.behaviour(found, model, args.only_differences))
+    if solved is not None:
+        found = diff.behaviour(a, b, solved.mdp, solved.solution)
+        sys.stdout.write(summary.behaviour(found, solved.mdp, args.only_differences))
         result["behaviour"] = found.as_json()
-    elif args.problem is not None:
-        raise BtsynthError("--problem needs --domain")
     if args.json is not None:
         write_json(args.json, result)
     if args.svg is not None:
