@@ -18,12 +18,11 @@ from __future__ import annotations
 
 import itertools
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any, overload
 
 import numpy as np
-import scipy.sparse as sp
 
 from bt_synth import packed
 from bt_synth.errors import GroundingError, ModelError, StateSpaceError
@@ -36,12 +35,64 @@ PER_TRANSITION_MAX_STATES = 4096
 CONTEXTS = 4096  # distinct `when` contexts up to which an action is built vectorized
 VECTOR_MAX_ACTIONS = 5000  # beyond this, the search goes a state at a time
 
+if TYPE_CHECKING:
+    import scipy.sparse as sp
+
+
+class Matrices(Sequence["sp.csr_matrix"]):
+    """P[a] for every action: kept as the (row, column, probability) entries they were
+    built from (duplicates summed when read, as `scipy.sparse` does), and made CSR matrices
+    the first time one is read.  A small model is solved from `dense()` and never loads
+    scipy (0.4 s of imports, against 0.1 s of work for a 9-state model)."""
+
+    def __init__(self, entries: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray]],
+                 states: int) -> None:
+        self.entries = tuple(entries)
+        self.states = states
+        self._csr: tuple[sp.csr_matrix, ...] | None = None
+
+    def __len__(self) -> int:
+        return len(self.entries)
+
+    @overload
+    def __getitem__(self, index: int) -> sp.csr_matrix: ...
+
+    @overload
+    def __getitem__(self, index: slice) -> Sequence[sp.csr_matrix]: ...
+
+    def __getitem__(self, index: int | slice) -> sp.csr_matrix | Sequence[sp.csr_matrix]:
+        return self.csr()[index]
+
+    def __iter__(self) -> Iterator[sp.csr_matrix]:
+        return iter(self.csr())
+
+    def csr(self) -> tuple[sp.csr_matrix, ...]:
+        if self._csr is None:
+            import scipy.sparse as sp  # only where a model needs sparse matrices
+            S = self.states
+            self._csr = tuple(sp.csr_matrix((probs, (rows, cols)), shape=(S, S))
+                              for rows, cols, probs in self.entries)
+        return self._csr
+
+    def dense(self) -> np.ndarray:
+        """(A, S, S) float64."""
+        out = np.zeros((len(self.entries), self.states, self.states))
+        for a, (rows, cols, probs) in enumerate(self.entries):
+            np.add.at(out[a], (rows, cols), probs)
+        return out
+
+    def row_sums(self) -> np.ndarray:
+        """(A, S) float64: the sum of each row."""
+        return np.array([np.bincount(rows, weights=probs, minlength=self.states)
+                         for rows, cols, probs in self.entries]).reshape(-1, self.states)
+
 
 @dataclass(frozen=True)
 class MDP:
     """A finite MDP with S states and A actions.
 
-    `P[a]` is an (S, S) CSR matrix, float64: row `s` is the distribution over successors of
+    `P[a]` is an (S, S) CSR matrix, float64 (`Matrices`, which builds them when first read):
+    row `s` is the distribution over successors of
     taking action `a` in `s`; it is empty where `a` cannot be taken and in absorbing states.
     `R` is (A, S) float64, the expected reward (goal reward on entry included).
     `available` is (A, S) bool: the precondition of `a` holds in `s`.  `selectable` is
@@ -52,7 +103,7 @@ class MDP:
 
     grounding: Grounding
     states: tuple[int, ...]  # state number → bits
-    P: tuple[sp.csr_matrix, ...]
+    P: Sequence[sp.csr_matrix]
     R: np.ndarray
     available: np.ndarray
     selectable: np.ndarray
@@ -82,6 +133,8 @@ class MDP:
 
     def dense(self) -> tuple[np.ndarray, np.ndarray]:
         """(A, S, S) transitions and (A, S) rewards, for small models and other tools."""
+        if isinstance(self.P, Matrices):
+            return self.P.dense(), self.R.copy()
         P = np.stack([m.toarray() for m in self.P]) if self.P else np.zeros((0, 0, 0))
         return P, self.R.copy()
 
@@ -260,10 +313,8 @@ def _assemble(grounding: Grounding, states: tuple[int, ...], transitions: Transi
         rows[a] = np.concatenate([np.zeros(0, np.int64), *sources])
         cols[a] = np.concatenate([np.zeros(0, np.int64), *targets])
         probs[a] = np.concatenate([np.zeros(0), *ps])
-    P = tuple(sp.csr_matrix((np.asarray(probs[a], dtype=np.float64),
-                             (np.asarray(rows[a], dtype=np.int64),
-                              np.asarray(cols[a], dtype=np.int64))), shape=(S, S))
-              for a in range(A))
+    P = Matrices([(np.asarray(rows[a], dtype=np.int64), np.asarray(cols[a], dtype=np.int64),
+                   np.asarray(probs[a], dtype=np.float64)) for a in range(A)], S)
     if per_transition is not None:  # as pymdptoolbox computes it from (A, S, S)
         R = np.stack([np.multiply(P[a].toarray(), per_transition[a]).sum(1)
                       for a in range(A)]) if A else R
@@ -278,8 +329,9 @@ def _assemble(grounding: Grounding, states: tuple[int, ...], transitions: Transi
 
 def validate(mdp: MDP) -> None:
     """Every row an action can be taken in sums to 1; every other row is empty."""
-    for a, matrix in enumerate(mdp.P):
-        sums = np.asarray(matrix.sum(axis=1)).ravel()
+    all_sums = mdp.P.row_sums() if isinstance(mdp.P, Matrices) else \
+        [np.asarray(matrix.sum(axis=1)).ravel() for matrix in mdp.P]
+    for a, sums in enumerate(all_sums):
         taken = mdp.selectable[a] & ~mdp.terminal
         bad = np.flatnonzero(np.abs(sums[taken] - 1.0) > 1e-9)
         if bad.size:

@@ -23,6 +23,7 @@ from bt_synth.errors import ModelError
 from bt_synth.ground import (
     Add, Both, Chance, Del, Gain, GroundEffect, Grounding, If, holds,
 )
+from bt_synth.packed import read_mask
 from bt_synth.transitions import Transitions
 from ppddl.ast import (
     Conjunction, Domain, Effect, FluentValue, ForallEffect, Probabilistic, Problem, Span,
@@ -157,6 +158,7 @@ class Catalogue:
         self.values: tuple[tuple[float, ...], ...] = tuple(map(Node.values, self.nodes))
         self._cache: dict[tuple[int, int], tuple[Outcome, ...]] = {}
         self._numbering: dict[int, dict[int, int]] = {}  # action → id of a Chance → instance
+        self._reads: dict[int, int] = {}  # action → the variables its `when`s read
 
     # -- what is written
 
@@ -223,8 +225,13 @@ class Catalogue:
     # -- outcomes
 
     def outcomes(self, a: int, state: int) -> tuple[Outcome, ...]:
-        """The unmerged, labelled outcomes of ground action `a` in `state`."""
-        key = (a, state)
+        """The unmerged, labelled outcomes of ground action `a` in `state`.  They depend on
+        the state only through the atoms the action's `when` conditions read, so they are
+        labelled once per context (the values of those atoms), not once per state."""
+        reads = self._reads.get(a)
+        if reads is None:
+            reads = self._reads[a] = read_mask(self.grounding.actions[a].effect)
+        key = (a, state & reads)
         found = self._cache.get(key)
         if found is None:
             action = self.grounding.actions[a]

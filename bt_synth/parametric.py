@@ -180,6 +180,7 @@ class Parametric:
     cache: dict[float, np.ndarray] = field(default_factory=dict)
     levels: Levels | None | bool = False  # False: not yet looked at; None: D has a cycle
     single: np.ndarray | None | bool = False  # per entry the one category it takes (C: none)
+    gather: tuple[sp.csr_matrix, sp.csr_matrix] | None = None  # outcomes → entries, rows
 
 
 class Levels:
@@ -206,6 +207,11 @@ class Levels:
         self.moved = self._by_depth(moved_rows[~self.moved_loop], moved_cols[~self.moved_loop],
                                     depth)
         self.moved_loop_rows = moved_rows[self.moved_loop]
+        # For `solve_many`: per depth, the entries sorted by row, summed by `reduceat`.
+        self.fixed_sorted = [_sorted_by_row(r, c) for r, c in zip(self.fixed[0],
+                                                                  self.fixed[1])]
+        self.moved_sorted = [_sorted_by_row(r, c) for r, c in zip(self.moved[0],
+                                                                  self.moved[1])]
 
     @staticmethod
     def _by_depth(rows: np.ndarray, cols: np.ndarray, depth: np.ndarray
@@ -234,6 +240,40 @@ class Levels:
                     np.add.at(total, rows, values[pick] * V[cols])
             V[group] = total[group] / diagonal[group]
         return V
+
+    def solve_many(self, moved_values: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        """`solve` for several values of the number at once: `moved_values` (m, T) and
+        `rhs` (n, T), one column each; the same substitution, a depth at a time for all
+        columns (for bracketing: the order of the sums may differ from `solve` in the
+        last bits)."""
+        T = rhs.shape[1]
+        diagonal = np.repeat(self.diagonal[:, None], T, axis=1)
+        np.add.at(diagonal, self.moved_loop_rows,
+                  -self.gamma * moved_values[self.moved_loop])
+        values = self.gamma * moved_values[~self.moved_loop]
+        V = np.zeros((self.n, T))
+        total = rhs.copy()
+        for d, group in enumerate(self.groups):
+            if d:
+                targets, cols, order, starts = self.fixed_sorted[d]
+                if len(targets):
+                    total[targets] += np.add.reduceat(
+                        self.fixed_values[d][order, None] * V[cols], starts, axis=0)
+                targets, cols, order, starts = self.moved_sorted[d]
+                if len(targets):
+                    total[targets] += np.add.reduceat(
+                        values[self.moved[2][d][order]] * V[cols], starts, axis=0)
+            V[group] = total[group] / diagonal[group]
+        return V
+
+
+def _sorted_by_row(rows: np.ndarray, cols: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(distinct rows, columns in row order, that order, where each row's run starts)."""
+    order = np.argsort(rows, kind="stable")
+    r = rows[order]
+    starts = np.flatnonzero(np.r_[True, r[1:] != r[:-1]]) if len(r) else np.zeros(0, int)
+    return r[starts], cols[order], order, starts
 
 
 def _depths(n: int, rows: np.ndarray, cols: np.ndarray) -> np.ndarray | None:
@@ -435,19 +475,16 @@ class Analysis:
         pattern = self.P[np.where(acts, pi_row, 0)].tocsr()
         pattern.data = np.ones_like(pattern.data)
         pattern = pattern.multiply(acts[:, None]).tocsr()
-        row_of_state = {int(r): s for s, r in enumerate(pi_row) if r >= 0}
-        extra_rows, extra_cols = [], []
+        state_of_row = np.full(self.A * S, -1, dtype=np.int64)
+        state_of_row[pi_row[acts]] = np.flatnonzero(acts)
         seeds = np.zeros(S, dtype=bool)
-        for position, row in enumerate(param.rows.tolist()):
-            s = row_of_state.get(row)
-            if s is not None:
-                seeds[s] = True
-                for j in param.target[param.at == position].tolist():
-                    extra_rows.append(s)
-                    extra_cols.append(j)
-        if extra_rows:
-            pattern = (pattern + sp.csr_matrix((np.ones(len(extra_rows)),
-                                                (extra_rows, extra_cols)), shape=(S, S))).tocsr()
+        seeds[state_of_row[param.rows][state_of_row[param.rows] >= 0]] = True
+        entry_state = state_of_row[param.rows[param.at]]  # per outcome: π's state, or −1
+        extra = entry_state >= 0
+        if extra.any():
+            pattern = (pattern + sp.csr_matrix(
+                (np.ones(int(extra.sum())), (entry_state[extra], param.target[extra])),
+                shape=(S, S))).tocsr()
         solve_states = _ancestors(pattern, seeds)
         in_d = np.zeros(S, dtype=bool)
         in_d[solve_states] = True
@@ -465,9 +502,10 @@ class Analysis:
         pair_rows = pair_action * S + pair_state
         d_rows = pi_row[solve_states]
         nd = len(d_rows)
-        place_of = {r: k for k, r in enumerate(d_rows.tolist())}
-        place_of.update({r: nd + k for k, r in enumerate(pair_rows.tolist())})
-        row_place = np.array([place_of.get(r, -1) for r in param.rows.tolist()], dtype=np.int64)
+        place = np.full(self.A * S, -1, dtype=np.int64)
+        place[d_rows] = np.arange(nd)
+        place[pair_rows] = nd + np.arange(len(pair_rows))
+        row_place = place[param.rows]
         constant = np.ones(self.A * S)
         constant[param.rows] = 0.0
         d_local = np.full(S, -1, dtype=np.int64)
@@ -504,6 +542,29 @@ class Analysis:
         entry_p = np.bincount(param.pair, weights=weights, minlength=len(param.entries))
         row_r = np.bincount(param.at, weights=weights * rewards, minlength=len(param.rows))
         return entry_p, row_r
+
+    def _moved_many(self, problem: Parametric, thetas: list[float]
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """`_moved` of a probability at several values: (entries, T) and (rows, T)."""
+        self._moved(problem, thetas[0])  # settles `problem.single`
+        param = problem.param
+        q = np.stack([problem.categories(theta) for theta in thetas])  # (T, C)
+        if isinstance(problem.single, np.ndarray):
+            weights = param.factor[None, :] * np.hstack(
+                [q, np.ones((len(thetas), 1))])[:, problem.single]
+        else:
+            weights = param.factor[None, :] * np.prod(
+                q[:, None, :] ** param.powers[None, :, :], axis=2)
+        outcomes = len(param.at)
+        if problem.gather is None:
+            ones = np.ones(outcomes)
+            problem.gather = (
+                sp.csr_matrix((ones, (param.pair, np.arange(outcomes))),
+                              shape=(len(param.entries), outcomes)),
+                sp.csr_matrix((ones, (param.at, np.arange(outcomes))),
+                              shape=(len(param.rows), outcomes)))
+        to_entries, to_rows = problem.gather
+        return to_entries @ weights.T, to_rows @ (weights * param.reward[None, :]).T
 
     def model_at(self, problem: Parametric, theta: float) -> MDP:
         """The whole MDP with the number at θ (to solve it afresh beyond a bound)."""
@@ -566,6 +627,37 @@ class Analysis:
             problem.cache[theta] = result
         return result
 
+    def advantages_many(self, problem: Parametric, thetas: list[float]) -> list[np.ndarray]:
+        """`advantages` at several values at once, for bracketing crossings on a grid: one
+        substitution for all of them where D has no cycle (`Levels.solve_many`), else one
+        evaluation each.  Equal to `advantages` but for the order of sums (last bits)."""
+        levels = self._levels(problem) if len(problem.solve_states) else None
+        if levels is None or problem.number.kind == "reward":
+            return [self.advantages(problem, theta) for theta in thetas]
+        entry_p, row_r = self._moved_many(problem, thetas)  # (entries, T), (rows, T)
+        nd, T = len(problem.solve_states), len(thetas)
+        d_rows = problem.row_place < nd
+        to_d = problem.entry_row < nd
+        cols = problem.entry_col[to_d]
+        inside = problem.in_d[cols]
+        rows = problem.entry_row[to_d]
+        values = entry_p[to_d]
+        rhs = np.repeat(problem.rhs_base[:, None], T, axis=1)
+        np.add.at(rhs, problem.row_place[d_rows], row_r[d_rows])
+        np.add.at(rhs, rows[~inside],
+                  self.gamma * values[~inside] * self.V0[cols[~inside], None])
+        V = np.repeat(self.V0[:, None], T, axis=1)
+        V[problem.solve_states] = levels.solve_many(values[inside], rhs)
+        PV = problem.pair_base @ V
+        R = np.repeat(problem.pair_reward[:, None], T, axis=1)
+        to_pairs = problem.entry_row >= nd
+        np.add.at(PV, problem.entry_row[to_pairs] - nd,
+                  entry_p[to_pairs] * V[problem.entry_col[to_pairs]])
+        pair_rows = problem.row_place >= nd
+        np.add.at(R, problem.row_place[pair_rows] - nd, row_r[pair_rows])
+        result = R + self.gamma * PV - V[problem.pair_state]
+        return [result[:, k] for k in range(T)]
+
     def _levels(self, problem: Parametric) -> Levels | None:
         """The problem's `Levels` (built at its first evaluation), or None where D is small
         or π's graph on it, the number's entries included, has a cycle."""
@@ -621,10 +713,12 @@ class Analysis:
         A0 = self.advantages(problem, theta)
         self._check_optimal(problem, A0)
         previous = theta
-        for share in GRID:
-            point = theta + share * (limit - theta)
-            A = self.advantages(problem, point)
-            positive = A > noise
+        points = [theta + share * (limit - theta) for share in GRID]
+        for point, seen in zip(points, self.advantages_many(problem, points), strict=True):
+            if not (seen > noise).any():
+                previous = point
+                continue
+            positive = self.advantages(problem, point) > noise  # as evaluated one by one
             if not positive.any():
                 previous = point
                 continue

@@ -21,15 +21,20 @@ import contextlib
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import scipy.sparse as sp
 
 from bt_synth.errors import SolverError
 from bt_synth.mdp import MDP
 from bt_synth.options import DISCOUNT, EPSILON, Solver
 
+if TYPE_CHECKING:
+    import scipy.sparse as sp
+
+DENSE_MAX_STATES = 512
+"""Models up to this many states (and 2^22 entries of (A, S, S)) are solved with dense
+arrays and an LU solve (LAPACK), exact like the sparse path, without importing scipy."""
 TIE_TOLERANCE = 1e-9
 """Actions whose Q is within this (times max(1, |V|)) of the best are all optimal."""
 EVALUATION_SHARE = 0.01
@@ -217,9 +222,14 @@ class _Stacked:
         # (`MDP`), except the empty rows of goal states there, which stay selectable.
         self.absorbing = np.zeros(self.S, dtype=bool) if loops else mdp.terminal | mdp.dead_end
         self.stochastic = not loops
-        self.P = sp.vstack(mdp.P, format="csr") if self.A else sp.csr_matrix((0, self.S))
+        self.P = self.stacked(mdp)
         self.R = np.where(self.mask, mdp.R, -np.inf)
         self.sweeps = 0
+
+    def stacked(self, mdp: MDP) -> Any:
+        """(A·S, S): the rows of every action, action by action."""
+        import scipy.sparse as sp  # the sparse path only
+        return sp.vstack(mdp.P, format="csr") if self.A else sp.csr_matrix((0, self.S))
 
     def lowest_reward(self) -> float:
         return float(self.R[self.mask].min(initial=0.0))
@@ -299,6 +309,7 @@ class _Stacked:
 
     def restricted(self, policy: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray]:
         """P_π (S, S) and R_π (S,); absorbing rows are empty with reward 0."""
+        import scipy.sparse as sp
         if self.A == 0:
             return sp.csr_matrix((self.S, self.S)), np.zeros(self.S)
         taken = policy >= 0
@@ -321,6 +332,7 @@ class _Stacked:
         models SuperLU's fill-in makes the factors nearly dense (S = 10⁴: 47 s,
         bench/RESULTS.md).
         """
+        import scipy.sparse as sp
         import scipy.sparse.linalg as spla  # only where a policy is evaluated
         matrix, reward = self.restricted(policy)
         system = sp.identity(self.S, format="csr") - self.gamma * matrix
@@ -364,6 +376,7 @@ class _Pairs(_Stacked):
     ties go to the lowest action, as in `_Stacked`."""
 
     def __init__(self, mdp: MDP, discount: float) -> None:
+        import scipy.sparse as sp
         self.mdp = mdp
         self.S, self.A = mdp.n_states, mdp.n_actions
         self.gamma = discount
@@ -439,6 +452,7 @@ class _Pairs(_Stacked):
         return position, taken & (self.key[position] == wanted)
 
     def restricted(self, policy: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray]:
+        import scipy.sparse as sp
         if not len(self.key):
             return sp.csr_matrix((self.S, self.S)), np.zeros(self.S)
         position, valid = self._pairs_of(policy)
@@ -457,8 +471,37 @@ class _Pairs(_Stacked):
         return current, best, greedy
 
 
+class _Dense(_Stacked):
+    """`_Stacked` with dense arrays: (A·S, S) rows, P_π an (S, S) array, and the policy
+    evaluated by LU (`numpy.linalg.solve`), for small models."""
+
+    def stacked(self, mdp: MDP) -> Any:
+        P, _ = mdp.dense()
+        return P.reshape(self.A * self.S, self.S)
+
+    def restricted(self, policy: np.ndarray) -> tuple[Any, np.ndarray]:
+        taken = policy >= 0
+        rows = np.where(taken, policy, 0) * self.S + np.arange(self.S)
+        matrix = self.P[rows]  # a copy
+        matrix[~taken] = 0.0
+        reward = self.R.reshape(-1)[rows]
+        reward = np.where(taken & (reward > -np.inf), reward, 0.0)
+        return matrix, reward
+
+    def evaluate(self, policy: np.ndarray) -> np.ndarray:
+        """Solve V = R_π + γ P_π V exactly (to rounding), by LU with partial pivoting."""
+        matrix, reward = self.restricted(policy)
+        system = np.identity(self.S) - self.gamma * matrix
+        V: np.ndarray = np.linalg.solve(system, reward)
+        return V
+
+
 def _model(mdp: MDP, discount: float) -> _Stacked:
-    """`_Pairs` where at most half the (action, state) pairs can be chosen, else `_Stacked`."""
+    """`_Dense` for small models; `_Pairs` where at most half the (action, state) pairs
+    can be chosen, else `_Stacked`."""
+    if mdp.n_states <= DENSE_MAX_STATES and \
+            mdp.n_actions * mdp.n_states ** 2 <= 1 << 22:
+        return _Dense(mdp, discount)
     if not mdp.semantics.unavailable_self_loops and mdp.n_actions and \
             int(mdp.selectable.sum()) <= mdp.n_actions * mdp.n_states // 2:
         return _Pairs(mdp, discount)
@@ -488,6 +531,7 @@ def export(mdp: MDP) -> tuple[list[sp.csr_matrix], np.ndarray]:
     An action that cannot be taken in a state becomes a self-loop whose reward is so low
     that it can never be optimal; absorbing states loop on every action with reward 0.
     """
+    import scipy.sparse as sp
     S = mdp.n_states
     absorbing = mdp.terminal | mdp.dead_end
     scale = float(np.abs(mdp.R[mdp.selectable]).max(initial=0.0))

@@ -6,10 +6,14 @@ finished line, because they are the one part of the output that differs between 
 
 from __future__ import annotations
 
-from bt_synth.diff import Behaviour, Edit
-from bt_synth.mdp import MDP
+from typing import TYPE_CHECKING
+
 from bt_synth.pipeline import Run, assumption
-from bt_synth.solve import Solution
+
+if TYPE_CHECKING:
+    from bt_synth.diff import Behaviour, Edit
+    from bt_synth.mdp import MDP
+    from bt_synth.solve import Solution
 
 TABLE_STATES = 64
 """`solve` prints its policy table up to this many states (`--all` for every one)."""

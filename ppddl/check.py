@@ -785,26 +785,31 @@ def _decimal(value: Fraction) -> str:
         return f"{quotient.normalize(context):.10g}"
 
 
+def _some(names: list[str], shown: int) -> str:
+    """The first `shown` names, and how many more there are."""
+    more = f" … ({len(names) - shown} more)" if len(names) > shown else ""
+    return " ".join(names[:shown]) + more
+
+
 def summary(domain: Domain, problem: Problem | None, dialect: Dialect = STRICT) -> str:
-    """What a model declares and uses, as `btsynth check` prints it for one model."""
-    report = check_domain(domain, dialect) if problem is None else \
-        check_problem(problem, domain, dialect)
-    used = sorted(set(check_domain(domain, dialect).used) | set(report.used))
+    """What a model declares and uses, as `btsynth check` prints it for one model (long
+    lists cut short: a generated model declares thousands)."""
+    checked = check_domain(domain, dialect)
+    report = checked if problem is None else check_problem(problem, domain, dialect)
+    used = sorted(set(checked.used) | set(report.used))
     declared = sorted(set(domain.requirements) | set(problem.requirements if problem else ()))
     lines = [f"domain {domain.name}: {len(domain.types)} types, {len(domain.constants)} "
              f"constants, {len(domain.predicates)} predicates, {len(domain.actions)} actions"]
     if domain.types:
-        lines.append("  types:      " + " ".join(t.name for t in domain.types))
-    lines.append("  predicates: " + " ".join(f"{p.name}/{len(p.parameters)}"
-                                            for p in domain.predicates))
-    lines.append("  actions:    " + " ".join(a.name for a in domain.actions))
+        lines.append("  types:      " + _some([t.name for t in domain.types], 40))
+    lines.append("  predicates: " + _some([f"{p.name}/{len(p.parameters)}"
+                                           for p in domain.predicates], 40))
+    lines.append("  actions:    " + _some([a.name for a in domain.actions], 40))
     if problem is not None:
         lines.append(f"problem {problem.name}: {len(problem.objects)} objects, "
                      f"{len(problem.init)} facts in :init, goal {'yes' if problem.goal else 'no'}")
         if problem.objects:
-            names = [o.name for o in problem.objects]
-            more = f" … ({len(names) - 12} more)" if len(names) > 12 else ""
-            lines.append("  objects:    " + " ".join(names[:12]) + more)
+            lines.append("  objects:    " + _some([o.name for o in problem.objects], 12))
     lines.append("  requirements declared: " + (" ".join(declared) or "none"))
     have = expand_requirements(declared)
     lines.append("  requirements used:     " + (" ".join(

@@ -40,21 +40,23 @@ class Diagnostic:
 
 
 def excerpt(source: str, span: Span) -> str:
-    """Return the line of `span` and a caret under it, as a compiler shows them."""
-    lines = source.split("\n")  # Lark counts lines by "\n" only
-    if not 1 <= span.line <= len(lines):
+    """Return the line of `span` and a caret under it, as a compiler shows them (reading
+    that line only: a file may be large)."""
+    if not 0 <= span.start <= len(source):
         return ""
-    line = "".join(c if c.isprintable() or c == "\t" else "?"
-                   for c in lines[span.line - 1].rstrip())
-    column = span.column - 1
-    if len(line) > 160:  # machine-written files have very long lines
+    first = source.rfind("\n", 0, span.start) + 1  # Lark counts lines by "\n" only
+    last = source.find("\n", span.start)
+    text = source[first:last if last >= 0 else len(source)]
+    column = span.start - first
+    if len(text) > 160:  # machine-written files have very long lines
         start = max(0, column - 60)
-        line = line[start:start + 160]
+        text = text[start:start + 160]
         column -= start
+    line = "".join(c if c.isprintable() or c == "\t" else "?" for c in text.rstrip())
     column = min(column, len(line))
     width = 1
-    if span.end_line == span.line and span.end_column > span.column:
-        width = max(1, min(span.end_column - span.column, len(line) - column))
+    if span.end > span.start and (last < 0 or span.end <= last):
+        width = max(1, min(span.end - span.start, len(line) - column))
     pad = "".join("\t" if c == "\t" else " " for c in line[:column])
     return f"    {line}\n    {pad}{'^' * width}"
 

@@ -16,7 +16,10 @@ import bisect
 import difflib
 import os
 import re
-from collections.abc import Iterable
+import sys
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import replace
 from fractions import Fraction
 from functools import cache
@@ -32,7 +35,8 @@ from ppddl.ast import (
     Action, And, Arithmetic, AtMostOnce, Atom, Branch, Comparison, Conjunction, Constant,
     ConstraintAnd, ConstraintForall, Definition, Delete, Domain, Effect, Equals, Exists,
     FluentValue, Forall, ForallEffect, Function, FunctionTerm, Imply, Metric, Not, OneOf, Or,
-    Predicate, Probabilistic, Problem, Span, Typed, Unsupported, Update, Variable, When,
+    Lines, Predicate, Probabilistic, Problem, Span, Typed, Unsupported, Update, Variable,
+    When,
 )
 from ppddl.dialect import STRICT, Dialect
 from ppddl.errors import PPDDLError
@@ -57,6 +61,8 @@ def parse(text: str, path: str = "<string>", dialect: Dialect = STRICT
     A byte-order mark at the start is skipped; `dialect.oneof` says how to read `oneof`.
     """
     text = text.removeprefix(BOM)
+    lines = _LINES.set(Lines(text))
+    total = _TOTAL.set(len(text))
     try:
         _check_nesting(text)
         definitions: tuple[Definition, ...] = _parser().parse(text)  # type: ignore[assignment]
@@ -68,8 +74,11 @@ def parse(text: str, path: str = "<string>", dialect: Dialect = STRICT
         if isinstance(error.orig_exc, PPDDLError):
             raise error.orig_exc.located(path, text) from None
         raise
+    finally:
+        _LINES.reset(lines)
+        _TOTAL.reset(total)
     if not definitions:
-        raise PPDDLError("no (define …) in this file", Span(1, 1, 1, 1), path, text)
+        raise PPDDLError("no (define …) in this file", Span(0, 0, Lines(text)), path, text)
     if dialect.oneof == "uniform":
         definitions = tuple(_uniform_oneof(d) for d in definitions)
     return tuple(replace(d, path=path) for d in definitions)
@@ -134,10 +143,37 @@ def _grammar_cache() -> str | bool:
 # ---------------------------------------------------------------- transformer
 
 
+_LINES: ContextVar[Lines] = ContextVar("ppddl_lines")
+"""The line table of the text being parsed, for the spans the transformer makes."""
+_PROGRESS: ContextVar[Callable[[int, int], None] | None] = ContextVar("ppddl_progress",
+                                                                     default=None)
+_TOTAL: ContextVar[int] = ContextVar("ppddl_total", default=0)
+PROGRESS_EVERY = 4096
+"""Atoms parsed between two progress reports."""
+
+
+@contextmanager
+def reporting(progress: Callable[[int, int], None]) -> Iterator[None]:
+    """While in this block, `parse` calls `progress(characters read, characters in all)`
+    now and then (every `PROGRESS_EVERY` atoms): a large file takes seconds."""
+    token = _PROGRESS.set(progress)
+    try:
+        yield
+    finally:
+        _PROGRESS.reset(token)
+
+
 def _token_span(token: Token) -> Span:
     # The lexer sets every position; Lark types them as optional.
-    return Span(token.line or 0, token.column or 0, token.end_line or 0,
-                token.end_column or 0, token.start_pos or 0, token.end_pos or 0)
+    return Span(token.start_pos or 0, token.end_pos or 0, _LINES.get())
+
+
+def _words(token: str) -> tuple[str, str]:
+    """(the casefolded name, the spelling) of a token, as shared strings: a large file says
+    the same few names over and over, and one string each is enough."""
+    spelling = sys.intern(str(token))
+    folded = spelling.casefold()
+    return (spelling if folded == spelling else sys.intern(folded)), spelling
 
 
 def _span(first: Token | Any, last: Token | Any | None = None) -> Span:
@@ -245,13 +281,16 @@ def _merge_sections(items: list[_Section], what: str,
 class _ToAst(Transformer[Token, Any]):
     """Build AST nodes; each callback gets the children of one rule, tokens included."""
 
+    atoms = 0  # atoms built, for the progress reports
+
     # -- names and typed lists
 
     def name(self, c: list[Token]) -> Constant:
-        return Constant(c[0].casefold(), str(c[0]), _span(c[0]))
+        return Constant(*_words(c[0]), _span(c[0]))
 
     def variable(self, c: list[Token]) -> Variable:
-        return Variable(c[0][1:].casefold(), str(c[0]), _span(c[0]))
+        name, spelling = _words(c[0])
+        return Variable(sys.intern(name[1:]), spelling, _span(c[0]))
 
     def either(self, c: list[Any]) -> _Either:
         return _Either(tuple(c[1:-1]))
@@ -265,6 +304,11 @@ class _ToAst(Transformer[Token, Any]):
     # -- conditions
 
     def atom(self, c: list[Any]) -> Atom:
+        self.atoms += 1
+        if not self.atoms % PROGRESS_EVERY:
+            progress = _PROGRESS.get()
+            if progress is not None:
+                progress(c[-1].end_pos or 0, _TOTAL.get())
         return Atom(c[1].name, tuple(c[2:-1]), c[1].spelling, _span(c[0], c[-1]))
 
     def bare_atom(self, c: list[Any]) -> Atom:  # MDPSim reads `a` as the 0-ary atom `(a)`
@@ -493,9 +537,7 @@ def _check_nesting(text: str) -> None:
 
 
 def _offset_span(text: str, offset: int, length: int = 1) -> Span:
-    line = text.count("\n", 0, offset) + 1
-    column = offset - (text.rfind("\n", 0, offset) + 1) + 1
-    return Span(line, column, line, column + length, offset, offset + length)
+    return Span(offset, offset + length, Lines(text))
 
 
 def _unclosed(text: str) -> Span | None:

@@ -21,6 +21,7 @@ from bt_synth.options import (
 )
 
 if TYPE_CHECKING:
+    from btsynth.cli.files import Files
     from ppddl.dialect import Dialect
 
 
@@ -45,7 +46,16 @@ def dialect_arguments(parser: argparse.ArgumentParser) -> argparse._ArgumentGrou
                             "a warning, as MDPSim does (default: an error)")
     group.add_argument("--oneof", choices=("uniform",),
                        help="read FOND's oneof as a uniform probabilistic (default: refused)")
+    group.add_argument("--max-file-size", type=float, default=None, metavar="MB",
+                       help="read PPDDL files up to MB megabytes (default 16; 0: any size)")
     return group
+
+
+def files_of(args: argparse.Namespace) -> Files:
+    """The file system as the command reads PPDDL: with the size limit it was given."""
+    from btsynth.cli.files import MAX_FILE_MB, Files
+    limit = getattr(args, "max_file_size", None)
+    return Files(MAX_FILE_MB if limit is None else (limit or None))
 
 
 def dialect_of(args: argparse.Namespace) -> Dialect:

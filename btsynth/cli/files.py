@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import os
 import tempfile
 from collections.abc import Callable
@@ -15,12 +16,25 @@ if TYPE_CHECKING:
     from bt_runtime.spec import Tree
 
 PPDDL_SUFFIXES = (".pddl", ".ppddl")
+MAX_FILE_MB = 16.0
+"""Largest PPDDL file read unless `--max-file-size` says more: reading takes about 4 s and
+25 times the file's size in memory per MB (bench/RESULTS.md)."""
 
 
 class Files:
-    """The file system, as `ppddl.resolve` asks for it."""
+    """The file system, as `ppddl.resolve` asks for it; a file larger than `max_mb`
+    megabytes (None: any size) cannot be read, with a message that says how to read it."""
+
+    def __init__(self, max_mb: float | None = MAX_FILE_MB) -> None:
+        self.max_mb = max_mb
 
     def read(self, path: str) -> bytes:
+        size = os.stat(path).st_size
+        if self.max_mb is not None and size > self.max_mb * 1_000_000:
+            raise OSError(errno.EFBIG, f"the file is {size / 1e6:,.1f} MB, over the limit of "
+                          f"{self.max_mb:g} MB (reading takes about 4 s and 25 times the "
+                          "size in memory per MB); --max-file-size MB raises the limit, "
+                          "--max-file-size 0 lifts it")
         return Path(path).read_bytes()
 
     def identity(self, path: str) -> str:

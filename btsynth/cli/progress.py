@@ -30,6 +30,10 @@ class Meter:
         if tried % 10 == 0:
             self._show(f"searching the tree: {tried} of at most {budget} children priced")
 
+    def reading(self, done: int, total: int) -> None:
+        """Characters of a PPDDL file parsed, of `total`."""
+        self._show(f"reading: {done / 1e6:,.1f} of {total / 1e6:,.1f} million characters")
+
     def files(self, count: int, total: int) -> None:
         if count % 10 == 0:
             self._show(f"checking {count}/{total}")

@@ -7,9 +7,9 @@ import sys
 from collections.abc import Iterator
 from pathlib import Path
 
-from btsynth.cli.arguments import dialect_arguments, dialect_of
+from btsynth.cli.arguments import dialect_arguments, dialect_of, files_of
 from btsynth.cli.commands import Commands
-from btsynth.cli.files import PPDDL_SUFFIXES, Files
+from btsynth.cli.files import PPDDL_SUFFIXES
 from btsynth.cli.progress import Meter
 from btsynth.errors import BtsynthError
 
@@ -39,17 +39,19 @@ def _expand(paths: list[Path]) -> Iterator[Path]:
 def check(args: argparse.Namespace) -> int:
     from ppddl.ast import Domain, Problem
     from ppddl.check import summary
+    from ppddl.parser import reporting
     from ppddl.resolve import Library
     paths = list(dict.fromkeys(_expand(args.paths)))
     if not paths:
         raise BtsynthError("no PPDDL files (*.pddl, *.ppddl) found")
     dialect = dialect_of(args)
-    library = Library(Files(), dialect)
+    library = Library(files_of(args), dialect)
     meter = Meter()
     files = []
-    for count, path in enumerate(paths, 1):
-        meter.files(count, 2 * len(paths))
-        files.append(library.add(str(path)))
+    with reporting(meter.reading):
+        for count, path in enumerate(paths, 1):
+            meter.files(count, 2 * len(paths))
+            files.append(library.add(str(path)))
     for count, f in enumerate(files, len(paths) + 1):
         meter.files(count, 2 * len(paths))
         library.check(f)

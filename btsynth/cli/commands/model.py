@@ -9,9 +9,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
 
 from bt_synth.options import MAX_ORDERS, Terminal
-from btsynth.cli.arguments import model_arguments, options_of, positive
+from btsynth.cli.arguments import files_of, model_arguments, options_of, positive
 from btsynth.cli.commands import Commands
-from btsynth.cli.files import Files, write, write_bytes, write_json
+from btsynth.cli.files import write, write_bytes, write_json
 from btsynth.cli.progress import Meter
 from btsynth.errors import BtsynthError
 
@@ -96,15 +96,19 @@ def run_model(args: argparse.Namespace, until: Stage, domain: Path, problem: Pat
     and its timing line."""
     from bt_synth import pipeline
     from ppddl.errors import PPDDLError
+    from ppddl.parser import reporting
     from ppddl.resolve import Library
     started = time.perf_counter()
     options = options_of(args)
-    library = Library(Files(), options.dialect)
+    library = Library(files_of(args), options.dialect)
+    meter = Meter()
     try:
-        resolved = library.model(str(domain), str(problem) if problem else None)
+        with reporting(meter.reading):
+            resolved = library.model(str(domain), str(problem) if problem else None)
+        meter.done()
         parsed = time.perf_counter() - started
         result = pipeline.run(resolved.domain, resolved.problem, options, until=until,
-                              progress=Meter())
+                              progress=meter)
     except PPDDLError as error:
         raise library.locate(error) from None
     for warning in resolved.warnings:
@@ -182,7 +186,6 @@ def _write_exports(args: argparse.Namespace, result: Run) -> None:
 
 
 def compile_(args: argparse.Namespace) -> int:
-    from bt_runtime.dot import to_dot
     from bt_runtime.spec import to_tree_text, to_xml
     from bt_synth import build, ground, mdp, pipeline, summary
     if args.stop_after is None and args.output is None and args.report is None:
@@ -205,7 +208,11 @@ def compile_(args: argparse.Namespace) -> int:
     sys.stdout.write(summary.compiled(result, time_line))
     if args.output is not None:
         kind = args.format or {".tree": "tree", ".dot": "dot"}.get(args.output.suffix, "xml")
-        text = {"xml": to_xml, "tree": to_tree_text, "dot": to_dot}[kind](synthesis.tree)
+        if kind == "dot":
+            from bt_runtime.dot import to_dot  # draws: only for DOT
+            text = to_dot(synthesis.tree)
+        else:
+            text = {"xml": to_xml, "tree": to_tree_text}[kind](synthesis.tree)
         write(args.output, text)
         print(f"wrote {args.output}")
     if args.report is not None:
