@@ -422,7 +422,10 @@ def test_the_example_file_is_what_its_command_makes_today(tmp_path: Path,
         (ROOT / "docs" / "gobot_mdptoolbox.npz").read_bytes())
     assert made.keys() == kept.keys()
     for key in made:  # the arrays, not the bytes: another zlib may deflate differently
-        assert np.array_equal(made[key], kept[key]), \
+        same = np.allclose(made[key], kept[key], rtol=1e-12, atol=1e-12) \
+            if np.issubdtype(made[key].dtype, np.floating) else \
+            np.array_equal(made[key], kept[key])  # values: the last bits are the BLAS's
+        assert same, \
             f"docs/gobot_mdptoolbox.npz is out of date ({key}): rerun `btsynth {command[1]}`"
 
 
