@@ -294,7 +294,7 @@ def from_steps(steps: Sequence[object], source: str = "") -> tuple[list[Transiti
         if start is None:
             start = i
         actions += [str(a) for a in ticked if str(a) not in actions]
-        if step.get("status") == "RUNNING" and (i + 1 >= len(steps) or unit(i + 1) == unit(i)):
+        if step.get("status") == "RUNNING" and i + 1 < len(steps) and unit(i + 1) == unit(i):
             continue
         if not actions:
             skip(IDLE)

@@ -107,3 +107,11 @@ def test_a_tracker_csv_with_sessions(tmp_path: Path, capsys: pytest.CaptureFixtu
     data = json.loads(report.read_text())
     assert data["transitions"] == 3  # 2 in session 1, 1 in session 2, none across them
     assert sorted(u["unit"].rsplit(" ", 1)[-1] for u in data["units"]) == ["1", "2"]
+
+
+def test_a_decision_still_running_at_the_end_of_the_log_is_counted() -> None:
+    from bt_synth.fit import UNFINISHED, from_steps
+    steps = [{"true_atoms": ["(a)"], "actions": ["(x)"], "status": "SUCCESS"},
+             {"true_atoms": ["(b)"], "actions": ["(y)"], "status": "RUNNING"}]
+    found, skipped = from_steps(steps, "log")
+    assert len(found) == 1 and skipped == {UNFINISHED: 1}
