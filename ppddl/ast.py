@@ -16,45 +16,68 @@ from typing import TypeAlias
 class Span(int):
     """A region of the source: the 1-based `line` and `column` where it starts, the
     `end_line` and `end_column` just past its end, and the offsets of its first character
-    (`start`) and just past its last (`end`).  The six numbers are packed into one integer
-    (40 bits each): a large file's AST is mostly spans, and one integer takes less memory
-    than an object with six.  Equal when the six numbers are; never 0 (lines start at 1)."""
+    (`start`) and just past its last (`end`).
+
+    The six numbers are packed into one integer: a large file's AST is mostly spans, and
+    one integer takes less memory than an object with six.  A span of a file below 256 MB
+    (start below 2**28, fewer than 2**27 characters long, its lines below 2**22 and fewer
+    than 2**14 of them, columns below 2**14) takes 120 bits, four digits of a Python
+    integer (64 bytes with the object's header); any other takes 40 bits a number.  The
+    lowest bit says which.  Equal when the six numbers are; never 0 (lines start at 1)."""
 
     __slots__ = ()
 
     def __new__(cls, line: int, column: int, end_line: int, end_column: int,
                 start: int = 0, end: int = 0) -> Span:
+        length, lines = end - start, end_line - line
+        if 0 <= start < 1 << 28 and 0 <= length < 1 << 27 and 0 <= line < 1 << 22 \
+                and 0 <= lines < 1 << 14 and 0 <= column < 1 << 14 \
+                and 0 <= end_column < 1 << 14:
+            return super().__new__(cls, (((((end_column << 14 | lines) << 14 | column) << 22
+                                            | line) << 27 | length) << 28 | start) << 1)
         packed = 0
         for part in (line, column, end_line, end_column, start, end):
             packed = packed << _BITS | part
-        return super().__new__(cls, packed)
+        return super().__new__(cls, packed << 1 | 1)
 
-    def _part(self, k: int) -> int:
-        return int(self) >> (_BITS * (5 - k)) & _MASK
+    def _wide(self, k: int) -> int:
+        return int(self) >> (_BITS * (5 - k) + 1) & _MASK
 
     @property
     def line(self) -> int:
-        return self._part(0)
+        if self & 1:
+            return self._wide(0)
+        return int(self) >> 56 & 0x3FFFFF
 
     @property
     def column(self) -> int:
-        return self._part(1)
+        if self & 1:
+            return self._wide(1)
+        return int(self) >> 78 & 0x3FFF
 
     @property
     def end_line(self) -> int:
-        return self._part(2)
+        if self & 1:
+            return self._wide(2)
+        return (int(self) >> 56 & 0x3FFFFF) + (int(self) >> 92 & 0x3FFF)
 
     @property
     def end_column(self) -> int:
-        return self._part(3)
+        if self & 1:
+            return self._wide(3)
+        return int(self) >> 106
 
     @property
     def start(self) -> int:
-        return self._part(4)
+        if self & 1:
+            return self._wide(4)
+        return int(self) >> 1 & 0xFFFFFFF
 
     @property
     def end(self) -> int:
-        return self._part(5)
+        if self & 1:
+            return self._wide(5)
+        return (int(self) >> 1 & 0xFFFFFFF) + (int(self) >> 29 & 0x7FFFFFF)
 
     def __repr__(self) -> str:
         return (f"Span({self.line}, {self.column}, {self.end_line}, {self.end_column}, "
@@ -147,12 +170,43 @@ Expression: TypeAlias = Fraction | FunctionTerm | Arithmetic
 
 @dataclass(frozen=True, slots=True)
 class Atom:
-    """An atomic formula `(p t1 … tn)`; also the add effect of `p`."""
+    """An atomic formula `(p t1 … tn)`; also the add effect of `p`.
+
+    Where each term is written is `term_span(i)`.  A hand-built atom's terms carry their
+    own spans (`places` is 0).  The parser shares one term object (without a span)
+    between all the atoms that spell it the same way, and when the predicate and every
+    term are on the line of the atom's `(` it keeps in `places` where they are: above a
+    lowest bit of 1, 12 bits for the characters between the `(` and the predicate, then
+    12 bits a term for those between it and the name before it, less one (modulo 2**12),
+    so that `(p a b)` has `places == 1`, an integer Python never allocates.  A large file's `:init` is mostly atoms, and a term object and a span for
+    each of their arguments was half of its memory.
+    """
 
     predicate: str
     terms: tuple[Term, ...] = ()
     spelling: str = _spelling()
     span: Span | None = _span()
+    places: int = field(default=0, compare=False, repr=False)
+
+    def term_span(self, i: int) -> Span | None:
+        """Where the `i`-th term is written."""
+        term = self.terms[i]
+        if not self.places or self.span is None:
+            return term.span
+        fields = self.places >> 1
+        offset = 1 + (fields & PLACE_MASK) + len(self.spelling)  # the predicate's end
+        for before in self.terms[:i]:
+            fields >>= PLACE_BITS
+            offset += (((fields & PLACE_MASK) + 1) & PLACE_MASK) + len(before.spelling)
+        offset += (((fields >> PLACE_BITS & PLACE_MASK) + 1) & PLACE_MASK)
+        span = self.span
+        column, start, length = span.column + offset, span.start + offset, len(term.spelling)
+        return Span(span.line, column, span.line, column + length, start, start + length)
+
+
+PLACE_BITS = 12
+"""Bits of a distance in `Atom.places`."""
+PLACE_MASK = (1 << PLACE_BITS) - 1
 
 
 @dataclass(frozen=True, slots=True)

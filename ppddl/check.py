@@ -336,11 +336,14 @@ class _Checker:
 
     # -- names, atoms and terms
 
-    def term(self, t: Term, scope: dict[str, tuple[str, ...]]) -> tuple[str, ...] | None:
-        """Check that `t` is bound or declared; return its types."""
+    def term(self, t: Term, scope: dict[str, tuple[str, ...]], atom: Atom | None = None,
+             k: int = 0) -> tuple[str, ...] | None:
+        """Check that `t` (the `k`-th term of `atom`, if given) is bound or declared;
+        return its types."""
         if isinstance(t, Variable):
             if t.name not in scope:
-                self.error(f"undeclared variable '?{t.spelling[1:] or t.name}'", t.span)
+                self.error(f"undeclared variable '?{t.spelling[1:] or t.name}'",
+                           _where(t, atom, k))
                 return None
             return scope[t.name]
         if t.name in self.objects:
@@ -348,7 +351,7 @@ class _Checker:
         if t.name in self.constants:
             return self.constants[t.name]
         where = "constant" if self.in_domain else "object or constant"
-        self.error(f"undeclared {where} '{t.spelling or t.name}'", t.span)
+        self.error(f"undeclared {where} '{t.spelling or t.name}'", _where(t, atom, k))
         return None
 
     def atom(self, atom: Atom, scope: dict[str, tuple[str, ...]]) -> None:
@@ -359,8 +362,8 @@ class _Checker:
             if not self.dialect.lenient:
                 self.error(f"undeclared predicate '{name}'{hint}; --lenient declares it "
                            "implicitly, as MDPSim does", atom.span)
-                for t in atom.terms:
-                    self.term(t, scope)
+                for k, t in enumerate(atom.terms):
+                    self.term(t, scope, atom, k)
                 return
             # MDPSim: declared by its first use, with as many (untyped) parameters
             n = len(atom.terms)
@@ -373,14 +376,15 @@ class _Checker:
             n = len(predicate.parameters)
             self.error(f"predicate '{atom.spelling or atom.predicate}' takes {n} "
                        f"argument{'s' if n != 1 else ''}, not {len(atom.terms)}", atom.span)
-        for t, p in zip(atom.terms, predicate.parameters, strict=False):
-            types = self.term(t, scope)
+        for k, (t, p) in enumerate(zip(atom.terms, predicate.parameters, strict=False)):
+            types = self.term(t, scope, atom, k)
             wanted = p.types or ("object",)
             if types is not None and not self.compatible(types, wanted, isinstance(t, Variable)):
                 self.warning(f"'{_show(t)}' is {_a(types)}, but predicate '{predicate.name}' "
-                             f"wants {_a(wanted)} there, so this atom is never true", t.span)
-        for t in atom.terms[len(predicate.parameters):]:
-            self.term(t, scope)
+                             f"wants {_a(wanted)} there, so this atom is never true",
+                             atom.term_span(k))
+        for k in range(len(predicate.parameters), len(atom.terms)):
+            self.term(atom.terms[k], scope, atom, k)
 
     def compatible(self, have: tuple[str, ...], want: tuple[str, ...], variable: bool) -> bool:
         """May an argument of types `have` fill a parameter of types `want`?
@@ -831,6 +835,11 @@ def _required_atoms(f: Formula) -> Iterator[Atom]:
 
 def _line(span: Span | None) -> str:
     return str(span.line) if span else "?"
+
+
+def _where(t: Term, atom: Atom | None, k: int) -> Span | None:
+    """Where term `t` is written: the `k`-th term of `atom` knows, else `t` itself."""
+    return atom.term_span(k) if atom is not None else t.span
 
 
 def _show(t: Term) -> str:

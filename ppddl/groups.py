@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Set as AbstractSet
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -86,21 +87,27 @@ def atom_text(atom: GroundAtom) -> str:
     return "(" + " ".join(atom) + ")"
 
 
-def object_types(domain: Domain, problem: Problem | None) -> dict[str, set[str]]:
+def object_types(domain: Domain, problem: Problem | None) -> dict[str, AbstractSet[str]]:
     """Every object (the domain's constants, then the problem's objects) and its types,
     their supertypes included, in declaration order."""
     parents: dict[str, set[str]] = {}
     for declared in domain.types:
         parents.setdefault(declared.name, set()).update(declared.types)
-    result: dict[str, set[str]] = {}
+    # One set for all the objects declared with the same types (a problem may have many
+    # thousands of objects and a few types); a name declared twice gets a set of its own.
+    shared: dict[tuple[str, ...], frozenset[str]] = {}
+    result: dict[str, AbstractSet[str]] = {}
     for item in domain.constants + (problem.objects if problem else ()):
-        types = result.setdefault(item.name, set())
-        for t in item.types or ("object",):
-            types |= _ancestors(t, parents)
+        types = shared.get(item.types)
+        if types is None:
+            types = frozenset().union(*(_ancestors(t, parents)
+                                        for t in item.types or ("object",)))
+            shared[item.types] = types
+        result[item.name] = result[item.name] | types if item.name in result else types
     return result
 
 
-def of_type(objects: Mapping[str, set[str]], types: tuple[str, ...]) -> list[str]:
+def of_type(objects: Mapping[str, AbstractSet[str]], types: tuple[str, ...]) -> list[str]:
     """The objects of `object_types` that have one of `types` (none: `object`), in order."""
     wanted = set(types or ("object",))
     return [o for o, ts in objects.items() if ts & wanted]
@@ -121,6 +128,8 @@ def functional_groups(domain: Domain, problem: Problem | None
     """The groups of the domain's and the problem's `:constraints`, in the order written,
     the same member set once; an atom whose variable nothing binds (an error the checks
     report) is left out."""
+    if not domain.constraints and not (problem and problem.constraints):
+        return ()
     objects = object_types(domain, problem)
 
     def typed(types: tuple[str, ...]) -> list[str]:

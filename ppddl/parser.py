@@ -40,7 +40,8 @@ from ppddl.ast import (
     Action, And, Arithmetic, AtMostOnce, Atom, Branch, Comparison, Conjunction, Constant,
     ConstraintAnd, ConstraintForall, Definition, Delete, Domain, Effect, Equals, Exists,
     FluentValue, Forall, ForallEffect, Function, FunctionTerm, Imply, Metric, Not, OneOf, Or,
-    Predicate, Probabilistic, Problem, Span, Typed, Unsupported, Update, Variable, When,
+    PLACE_BITS, PLACE_MASK, Predicate, Probabilistic, Problem, Span, Typed, Unsupported, Update, Variable,
+    When,
 )
 from ppddl.dialect import STRICT, Dialect
 from ppddl.errors import PPDDLError
@@ -83,6 +84,7 @@ def parse(text: str, path: str = "<string>", dialect: Dialect = STRICT
         raise
     finally:
         _TOTAL.reset(total)
+        _TRANSFORMER.empty()
         if collecting:
             gc.enable()
     if not definitions:
@@ -126,7 +128,7 @@ def _uniform(e: Effect) -> Effect:
 @cache
 def _parser() -> Lark:
     grammar = files("ppddl").joinpath("grammar.lark").read_text(encoding="utf-8")
-    return Lark(grammar, parser="lalr", lexer="contextual", transformer=_ToAst(),
+    return Lark(grammar, parser="lalr", lexer="contextual", transformer=_TRANSFORMER,
                 maybe_placeholders=False, cache=_grammar_cache())
 
 
@@ -183,13 +185,39 @@ def _words(token: str) -> tuple[str, str]:
     return (spelling if folded == spelling else sys.intern(folded)), spelling
 
 
+_At = tuple[Any, int, int, int]
+"""A name or variable where it is written: (its shared term object, offset, line, column),
+what the transformer makes of a NAME or VARIABLE token (which holds far more)."""
+
+
+def _at_span(at: _At) -> Span:
+    term, start, line, column = at
+    length = len(term.spelling)
+    return Span(line, column, line, column + length, start, start + length)
+
+
+def _located(at: _At) -> Constant | Variable:
+    """A term object of its own, with its span."""
+    term = at[0]
+    return type(term)(term.name, term.spelling, _at_span(at))  # type: ignore[no-any-return]
+
+
 def _span(first: Token | Any, last: Token | Any | None = None) -> Span:
-    """Span from the start of token or node `first` to the end of `last` (default: itself)."""
-    start: Span = _token_span(first) if isinstance(first, Token) else first.span
+    """Span from the start of token, name or node `first` to the end of `last` (default:
+    itself)."""
+    start = _one_span(first)
     if last is None:
         return start
-    end: Span = _token_span(last) if isinstance(last, Token) else last.span
-    return start.to(end)
+    return start.to(_one_span(last))
+
+
+def _one_span(x: Token | Any) -> Span:
+    if isinstance(x, Token):
+        return _token_span(x)
+    if isinstance(x, tuple):
+        return _at_span(x)
+    span: Span = x.span
+    return span
 
 
 def _number(token: Token) -> Fraction:
@@ -236,35 +264,19 @@ def _plain(e: Any) -> Any:
 
 
 class _Either(NamedTuple):
-    names: tuple[Constant, ...]
+    names: tuple[_At, ...]
+
+
+class _Dangling(NamedTuple):
+    """A `- type` with no names before it, refused when its list is complete."""
+
+    span: Span
 
 
 class _Section(NamedTuple):
     keyword: str
     value: Any
     span: Span
-
-
-def _typed(children: list[Any], kind: str) -> tuple[Typed, ...]:
-    """Attach each `- type` to the names before it: `a b - t c` → a:t, b:t, c."""
-    result: list[Typed] = []
-    pending: list[Constant | Variable] = []
-    items = iter(children)
-    for item in items:
-        if isinstance(item, Token):  # MINUS; the grammar guarantees a type follows
-            kind_of_type = next(items)
-            if not pending:
-                raise PPDDLError(f"'-' must follow the {kind} it gives a type to", _span(item))
-            names = kind_of_type.names if isinstance(kind_of_type, _Either) else (kind_of_type,)
-            types = tuple(n.name for n in names)
-            type_span = names[0].span.to(names[-1].span) if names[0].span and names[-1].span \
-                else None
-            result.extend(Typed(p.name, types, p.spelling, p.span, type_span) for p in pending)
-            pending = []
-        else:
-            pending.append(item)
-    result.extend(Typed(p.name, (), p.spelling, p.span) for p in pending)
-    return tuple(result)
 
 
 def _merge_sections(items: list[_Section], what: str,
@@ -286,27 +298,87 @@ def _merge_sections(items: list[_Section], what: str,
 
 
 class _ToAst(Transformer[Token, Any]):
-    """Build AST nodes; each callback gets the children of one rule, tokens included."""
+    """Build AST nodes; each callback gets the children of one rule, tokens included.
+
+    A name or variable stays its token until the rule that holds it makes a node: most
+    are an atom's terms, which the atom keeps as shared objects and offsets
+    (`Atom.places`), so a term object and a span for each would only be thrown away.
+    """
 
     atoms = 0  # atoms built, for the progress reports
 
+    def __init__(self) -> None:
+        super().__init__()
+        # For the parse running (`parse` empties them at its end): one term object a
+        # spelling, one tuple of variables (an atom's terms) a tuple of spellings, one
+        # tuple of type names a value.  (No attribute may have a rule's name: Lark would
+        # call it for the rule.)
+        self.term_of: dict[str, Constant | Variable] = {}
+        self.variable_tuples: dict[tuple[str, ...], tuple[Variable, ...]] = {}
+        self.type_tuples: dict[tuple[str, ...], tuple[str, ...]] = {}
+
+    def empty(self) -> None:
+        """Forget the objects shared within the parse that ended."""
+        self.term_of.clear()
+        self.variable_tuples.clear()
+        self.type_tuples.clear()
+
+    def _shared(self, token: Token) -> Constant | Variable:
+        """The term object, without a span, of a NAME or VARIABLE token's spelling."""
+        found = self.term_of.get(token)
+        if found is None:
+            name, spelling = _words(token)
+            found = Variable(sys.intern(name[1:]), spelling) if token.type == "VARIABLE" \
+                else Constant(name, spelling)
+            self.term_of[spelling] = found
+        return found
+
+    def _group(self, c: list[Any]) -> tuple[Typed, ...] | _Dangling:
+        """Names (or variables) followed by `- type`: each a `Typed` of that type."""
+        if len(c) == 2:  # MINUS type, with nothing before
+            return _Dangling(_span(c[0]))
+        kind_of_type = c[-1]
+        names = kind_of_type.names if isinstance(kind_of_type, _Either) else (kind_of_type,)
+        types = tuple(n[0].name for n in names)
+        types = self.type_tuples.setdefault(types, types)
+        type_span = _span(names[0], names[-1])
+        return tuple(Typed(at[0].name, types, at[0].spelling, _at_span(at), type_span)
+                     for at in c[:-2])
+
+    def _typed(self, c: list[Any], kind: str) -> tuple[Typed, ...]:
+        """The groups of a typed list and the untyped names after them, in order."""
+        result: list[Typed] = []
+        for item in c:
+            if isinstance(item, _Dangling):
+                raise PPDDLError(f"'-' must follow the {kind} it gives a type to", item.span)
+            if isinstance(item[0], Typed):  # a group
+                result.extend(item)
+            else:  # an untyped name after the last group
+                result.append(Typed(item[0].name, (), item[0].spelling, _at_span(item)))
+        return tuple(result)
+
     # -- names and typed lists
 
-    def name(self, c: list[Token]) -> Constant:
-        return Constant(*_words(c[0]), _span(c[0]))
+    def name(self, c: list[Token]) -> _At:
+        token = c[0]
+        return (self._shared(token), token.start_pos or 0, token.line or 0, token.column or 0)
 
-    def variable(self, c: list[Token]) -> Variable:
-        name, spelling = _words(c[0])
-        return Variable(sys.intern(name[1:]), spelling, _span(c[0]))
+    variable = name
 
     def either(self, c: list[Any]) -> _Either:
         return _Either(tuple(c[1:-1]))
 
+    def name_group(self, c: list[Any]) -> tuple[Typed, ...] | _Dangling:
+        return self._group(c)
+
+    def variable_group(self, c: list[Any]) -> tuple[Typed, ...] | _Dangling:
+        return self._group(c)
+
     def typed_names(self, c: list[Any]) -> tuple[Typed, ...]:
-        return _typed(c, "names")
+        return self._typed(c, "names")
 
     def typed_vars(self, c: list[Any]) -> tuple[Typed, ...]:
-        return _typed(c, "variables")
+        return self._typed(c, "variables")
 
     # -- conditions
 
@@ -316,10 +388,36 @@ class _ToAst(Transformer[Token, Any]):
             progress = _PROGRESS.get()
             if progress is not None:
                 progress(c[-1].end_pos or 0, _TOTAL.get())
-        return Atom(c[1].name, tuple(c[2:-1]), c[1].spelling, _span(c[0], c[-1]))
+        head, end, line, _ = c[1]
+        opening = c[0]
+        arguments = c[2:-1]
+        before = end - opening.end_pos  # from the `(` to the predicate
+        fits = line == opening.line and before <= PLACE_MASK
+        places = 1 | before << 1
+        shift = 1 + PLACE_BITS
+        end += len(head.spelling)
+        variables = True
+        for term, start, term_line, _ in arguments:
+            gap = start - end
+            if term_line != line or gap > PLACE_MASK:
+                fits = False
+                break
+            places |= ((gap - 1) & PLACE_MASK) << shift
+            shift += PLACE_BITS
+            end = start + len(term.spelling)
+            variables = variables and isinstance(term, Variable)
+        if not fits:  # a name on another line, or far away: each term keeps its own span
+            return Atom(head.name, tuple(_located(t) for t in arguments), head.spelling,
+                        _span(opening, c[-1]))
+        terms = tuple(at[0] for at in arguments)
+        if variables:  # an action's atoms say the same few (?a ?b) over and over
+            # by spelling: terms are equal whatever their case, and `?X` is not `?x`
+            terms = self.variable_tuples.setdefault(tuple(t.spelling for t in terms), terms)
+        return Atom(head.name, terms, head.spelling, _span(opening, c[-1]), places)
 
     def bare_atom(self, c: list[Any]) -> Atom:  # MDPSim reads `a` as the 0-ary atom `(a)`
-        return Atom(c[0].name, (), c[0].spelling, c[0].span)
+        head = c[0][0]
+        return Atom(head.name, (), head.spelling, _at_span(c[0]))
 
     def empty_and(self, c: list[Any]) -> And:
         return And((), _span(c[0], c[-1]))
@@ -343,7 +441,7 @@ class _ToAst(Transformer[Token, Any]):
         return Exists(c[2], c[4], _span(c[0], c[-1]))
 
     def equals(self, c: list[Any]) -> Equals:
-        return Equals(c[2], c[3], _span(c[0], c[-1]))
+        return Equals(_located(c[2]), _located(c[3]), _span(c[0], c[-1]))
 
     def comparison(self, c: list[Any]) -> Comparison:
         return Comparison(str(c[1]), _plain(c[2]), _plain(c[3]), _span(c[0], c[-1]))
@@ -354,10 +452,13 @@ class _ToAst(Transformer[Token, Any]):
         return _Number(_number(c[0]), _span(c[0]))
 
     def function_term(self, c: list[Any]) -> FunctionTerm:
-        return FunctionTerm(c[1].name, tuple(c[2:-1]), c[1].spelling, _span(c[0], c[-1]))
+        head = c[1][0]
+        return FunctionTerm(head.name, tuple(_located(t) for t in c[2:-1]), head.spelling,
+                            _span(c[0], c[-1]))
 
     def bare_function(self, c: list[Any]) -> FunctionTerm:
-        return FunctionTerm(c[0].name, (), c[0].spelling, c[0].span)
+        head = c[0][0]
+        return FunctionTerm(head.name, (), head.spelling, _at_span(c[0]))
 
     def arithmetic(self, c: list[Any]) -> Arithmetic:
         return Arithmetic(str(c[1]), tuple(_plain(x) for x in c[2:-1]), _span(c[0], c[-1]))
@@ -416,13 +517,15 @@ class _ToAst(Transformer[Token, Any]):
         return _Section(":constants", c[1], _span(c[0], c[-1]))
 
     def predicate_decl(self, c: list[Any]) -> Predicate:
-        return Predicate(c[1].name, c[2], c[1].spelling, _span(c[0], c[-1]))
+        head = c[1][0]
+        return Predicate(head.name, c[2], head.spelling, _span(c[0], c[-1]))
 
     def predicates(self, c: list[Any]) -> _Section:
         return _Section(":predicates", tuple(c[1:-1]), _span(c[0], c[-1]))
 
     def function_decl(self, c: list[Any]) -> Function:
-        return Function(c[1].name, c[2], None, c[1].spelling, _span(c[0], c[-1]))
+        head = c[1][0]
+        return Function(head.name, c[2], None, head.spelling, _span(c[0], c[-1]))
 
     def function_decls(self, c: list[Any]) -> tuple[Function, ...]:
         result: list[Function] = []
@@ -434,7 +537,7 @@ class _ToAst(Transformer[Token, Any]):
                 if not pending:
                     raise PPDDLError("'-' must follow the functions it gives a type to",
                                      _span(item))
-                type_name = kind.names[0].name if isinstance(kind, _Either) else kind.name
+                type_name = (kind.names[0] if isinstance(kind, _Either) else kind)[0].name
                 result.extend(replace(f, type=type_name) for f in pending)
                 pending = []
             else:
@@ -464,14 +567,15 @@ class _ToAst(Transformer[Token, Any]):
         return _Section(":effect", c[1], _span(c[0], c[1]))
 
     def action(self, c: list[Any]) -> _Section:
-        what = f"action '{c[1].spelling}'"
+        head = c[1][0]
+        what = f"action '{head.spelling}'"
         parts = _merge_sections(c[2:-1], what, ())
-        action = Action(c[1].name, parts.get(":parameters", ()), parts.get(":precondition"),
-                        parts.get(":effect"), c[1].spelling, _span(c[0], c[-1]))
+        action = Action(head.name, parts.get(":parameters", ()), parts.get(":precondition"),
+                        parts.get(":effect"), head.spelling, _span(c[0], c[-1]))
         return _Section(":action", (action,), action.span)  # type: ignore[arg-type]
 
     def domain(self, c: list[Any]) -> Domain:
-        name = c[2]
+        name = c[2][0]
         lists = (":requirements", ":types", ":constants", ":predicates", ":functions",
                  ":constraints", ":action", ":unsupported")
         s = _merge_sections(c[4:-1], f"domain '{name.spelling}'", lists)
@@ -484,7 +588,7 @@ class _ToAst(Transformer[Token, Any]):
     # -- problem sections
 
     def problem_domain(self, c: list[Any]) -> _Section:
-        return _Section(":domain", c[1], _span(c[0], c[-1]))
+        return _Section(":domain", _located(c[1]), _span(c[0], c[-1]))
 
     def objects(self, c: list[Any]) -> _Section:
         return _Section(":objects", c[1], _span(c[0], c[-1]))
@@ -508,7 +612,7 @@ class _ToAst(Transformer[Token, Any]):
         return _Section(":metric", Metric(c[1].casefold(), _plain(c[2]), span), span)
 
     def problem(self, c: list[Any]) -> Problem:
-        name = c[2]
+        name = c[2][0]
         s = _merge_sections(c[4:-1], f"problem '{name.spelling}'",
                             (":requirements", ":objects", ":init", ":constraints"))
         domain = s.get(":domain")
@@ -522,6 +626,9 @@ class _ToAst(Transformer[Token, Any]):
 
     def start(self, c: list[Definition]) -> tuple[Definition, ...]:
         return tuple(c)
+
+
+_TRANSFORMER = _ToAst()
 
 
 # ---------------------------------------------------------------- errors
