@@ -8,9 +8,9 @@ Numbers are exact `Fraction`s: `0.7`, `.7` and `7/10` are the same probability.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from fractions import Fraction
-from typing import TypeAlias
+from typing import Any, TypeAlias, TypeVar
 
 
 class Span(int):
@@ -93,6 +93,40 @@ _BITS = 40
 _MASK = (1 << _BITS) - 1
 
 
+_new_int = int.__new__
+
+
+class _SpanSlot:
+    """A node's span field: its slot holds the span as a plain `int`, which the cyclic
+    collector does not track (16 bytes less than a `Span`, and a large file has a span a
+    node), and reading the field gives the `Span`."""
+
+    __slots__ = ("slot",)
+
+    def __init__(self, slot: Any) -> None:
+        self.slot = slot
+
+    def __get__(self, node: object, owner: type | None = None) -> Any:
+        if node is None:
+            return self
+        value = self.slot.__get__(node, owner)
+        return None if value is None else _new_int(Span, value)
+
+    def __set__(self, node: object, value: Span | None) -> None:
+        self.slot.__set__(node, None if value is None else int(value))
+
+
+_Node = TypeVar("_Node", bound=type)
+
+
+def _spans_as_integers(cls: _Node) -> _Node:
+    """Keep the span fields of a slotted dataclass as `_SpanSlot`s."""
+    for f in fields(cls):
+        if f.name.endswith("span"):
+            setattr(cls, f.name, _SpanSlot(cls.__dict__[f.name]))
+    return cls
+
+
 def _span() -> Span | None:
     return field(default=None, compare=False, repr=False)
 
@@ -104,6 +138,7 @@ def _spelling() -> str:
 # ---------------------------------------------------------------- terms and typed lists
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Variable:
     """A variable such as `?x`; `name` is casefolded and has no `?`."""
@@ -113,6 +148,7 @@ class Variable:
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Constant:
     """An object or constant named in a formula."""
@@ -125,6 +161,7 @@ class Constant:
 Term: TypeAlias = Variable | Constant
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Typed:
     """A declared name with its types: `x - t`, `?x - (either t u)`, or untyped `x`.
@@ -143,6 +180,7 @@ class Typed:
 # ---------------------------------------------------------------- numeric expressions
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class FunctionTerm:
     """A numeric fluent such as `(reward)`, `(total-cost)` or `(price ?g ?m)`."""
@@ -153,6 +191,7 @@ class FunctionTerm:
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Arithmetic:
     """An arithmetic expression `(op e1 … en)`: `+`, `-` (also unary), `*`, `/`."""
@@ -168,6 +207,7 @@ Expression: TypeAlias = Fraction | FunctionTerm | Arithmetic
 # ---------------------------------------------------------------- conditions
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Atom:
     """An atomic formula `(p t1 … tn)`; also the add effect of `p`.
@@ -209,6 +249,7 @@ PLACE_BITS = 12
 PLACE_MASK = (1 << PLACE_BITS) - 1
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Equals:
     """`(= t1 t2)` between terms."""
@@ -218,12 +259,14 @@ class Equals:
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Not:
     arg: Formula
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class And:
     """A conjunction; `And(())` is the empty condition `()` / `(and)`, always true."""
@@ -232,12 +275,14 @@ class And:
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Or:
     args: tuple[Formula, ...]
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Imply:
     antecedent: Formula
@@ -245,6 +290,7 @@ class Imply:
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Forall:
     parameters: tuple[Typed, ...]
@@ -252,6 +298,7 @@ class Forall:
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Exists:
     parameters: tuple[Typed, ...]
@@ -259,6 +306,7 @@ class Exists:
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Comparison:
     """A numeric comparison `(< e1 e2)`; read so it can be reported as unsupported."""
@@ -275,6 +323,7 @@ Formula: TypeAlias = Atom | Equals | Not | And | Or | Imply | Forall | Exists | 
 # ---------------------------------------------------------------- effects
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Delete:
     """The delete effect `(not (p …))`."""
@@ -283,6 +332,7 @@ class Delete:
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Conjunction:
     """`(and e1 … en)`; `Conjunction(())` is the empty effect.
@@ -295,6 +345,7 @@ class Conjunction:
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class When:
     condition: Formula
@@ -302,6 +353,7 @@ class When:
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class ForallEffect:
     parameters: tuple[Typed, ...]
@@ -309,6 +361,7 @@ class ForallEffect:
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Branch:
     """One outcome of a probabilistic effect; `span` is that of its probability."""
@@ -318,6 +371,7 @@ class Branch:
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Probabilistic:
     """`(probabilistic p1 e1 … pn en)`; mass missing from 1 means "no change".
@@ -332,6 +386,7 @@ class Probabilistic:
     oneof: bool = field(default=False, compare=False, repr=False)
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class OneOf:
     """FOND's non-deterministic `(oneof e1 … en)`: read so that the checker refuses it by
@@ -341,6 +396,7 @@ class OneOf:
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Update:
     """A numeric update: `(increase (reward) 2)`, `(decrease (total-cost) 1)`, …"""
@@ -359,6 +415,7 @@ Effect: TypeAlias = (Atom | Delete | Conjunction | When | ForallEffect | Probabi
 # ---------------------------------------------------------------- constraints
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class AtMostOnce:
     """`(at-most-once a1 … an)`: a functional group (DESIGN.md §2)."""
@@ -367,12 +424,14 @@ class AtMostOnce:
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class ConstraintAnd:
     args: tuple[Constraint, ...]
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class ConstraintForall:
     parameters: tuple[Typed, ...]
@@ -386,6 +445,7 @@ Constraint: TypeAlias = AtMostOnce | ConstraintAnd | ConstraintForall
 # ---------------------------------------------------------------- domains
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Predicate:
     name: str
@@ -394,6 +454,7 @@ class Predicate:
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Function:
     """A declared numeric function; `type` is its declared value type (`number`) if any."""
@@ -405,6 +466,7 @@ class Function:
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Action:
     name: str
@@ -415,6 +477,7 @@ class Action:
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Unsupported:
     """A section btsynth reads but cannot use, such as `(:durative-action …)`."""
@@ -423,6 +486,7 @@ class Unsupported:
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Domain:
     name: str
@@ -442,6 +506,7 @@ class Domain:
 # ---------------------------------------------------------------- problems
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class FluentValue:
     """An initial numeric value `(= (f …) v)` in `:init`."""
@@ -454,6 +519,7 @@ class FluentValue:
 InitElement: TypeAlias = Atom | Delete | FluentValue | Probabilistic | Conjunction
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Metric:
     direction: str  # maximize | minimize
@@ -461,6 +527,7 @@ class Metric:
     span: Span | None = _span()
 
 
+@_spans_as_integers
 @dataclass(frozen=True, slots=True)
 class Problem:
     name: str

@@ -173,6 +173,8 @@ def load(domain: Domain, problem: Problem | None = None, dialect: Dialect = STRI
     return warnings
 
 
+_Declared = Predicate | Function | Action | Typed
+
 # ---------------------------------------------------------------- the checker
 
 
@@ -229,13 +231,13 @@ class _Checker:
         d = self.domain_ast
         self.declare_types(d.types)
         self.constants = self.declare_objects(d.constants, "constant")
-        seen: dict[str, Span | None] = {}
+        seen: dict[str, _Declared] = {}
         for p in d.predicates:
-            self.duplicate(seen, p.name, p.span, f"predicate '{p.spelling or p.name}'")
+            self.duplicate(seen, p, f"predicate '{p.spelling or p.name}'")
             self.parameters(p.parameters)
         seen = {}
         for f in d.functions:
-            self.duplicate(seen, f.name, f.span, f"numeric fluent '{f.spelling or f.name}'")
+            self.duplicate(seen, f, f"numeric fluent '{f.spelling or f.name}'")
             if f.name in REWARD_FLUENTS:
                 if f.parameters:
                     self.error(f"'{f.name}' takes no parameters", f.span)
@@ -254,20 +256,20 @@ class _Checker:
             self.constraint(c, {})
         seen = {}
         for a in d.actions:
-            self.duplicate(seen, a.name, a.span, f"action '{a.spelling or a.name}'")
+            self.duplicate(seen, a, f"action '{a.spelling or a.name}'")
             self.action(a)
         for u in d.unsupported:
             self.error(f"{u.construct} is not supported: btsynth reads PPDDL actions "
                        "(:action) only", u.span)
 
     def declare_types(self, types: tuple[Typed, ...]) -> None:
-        seen: dict[str, Span | None] = {}
+        seen: dict[str, Typed] = {}
         for t in types:
             self.uses(":typing", t.span)
             if t.name in seen and t.name != "object":
                 self.error(f"type '{t.spelling or t.name}' is declared twice (first at "
-                           f"line {_line(seen[t.name])})", t.span)
-            seen.setdefault(t.name, t.span)
+                           f"line {_line(seen[t.name].span)})", t.span)
+            seen.setdefault(t.name, t)
             self.types.setdefault(t.name, set()).update(t.types)
             for parent in t.types:
                 self.types.setdefault(parent, set())
@@ -304,19 +306,20 @@ class _Checker:
 
     def declare_objects(self, items: tuple[Typed, ...], kind: str) -> dict[str, tuple[str, ...]]:
         found: dict[str, tuple[str, ...]] = {}
-        spans: dict[str, Span | None] = {}
+        seen: dict[str, _Declared] = {}
         for item in items:
             self.type_ref(item.types, item.type_span or item.span)
-            self.duplicate(spans, item.name, item.span, f"{kind} '{item.spelling or item.name}'")
+            self.duplicate(seen, item, f"{kind} '{item.spelling or item.name}'")
             found.setdefault(item.name, item.types or ("object",))
         return found
 
-    def duplicate(self, seen: dict[str, Span | None], name: str, span: Span | None,
-                  what: str) -> None:
-        if name in seen:
-            self.error(f"{what} is declared twice (first at line {_line(seen[name])})", span)
-        else:
-            seen[name] = span
+    def duplicate(self, seen: dict[str, _Declared], node: _Declared, what: str) -> None:
+        """Report `node` if `seen` has one of its name; else put it there.  (The nodes, not
+        their spans: a span is made anew each time it is read.)"""
+        first = seen.setdefault(node.name, node)
+        if first is not node:
+            self.error(f"{what} is declared twice (first at line {_line(first.span)})",
+                       node.span)
 
     def parameters(self, parameters: tuple[Typed, ...]) -> dict[str, tuple[str, ...]]:
         scope: dict[str, tuple[str, ...]] = {}

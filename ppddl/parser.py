@@ -40,8 +40,8 @@ from ppddl.ast import (
     Action, And, Arithmetic, AtMostOnce, Atom, Branch, Comparison, Conjunction, Constant,
     ConstraintAnd, ConstraintForall, Definition, Delete, Domain, Effect, Equals, Exists,
     FluentValue, Forall, ForallEffect, Function, FunctionTerm, Imply, Metric, Not, OneOf, Or,
-    PLACE_BITS, PLACE_MASK, Predicate, Probabilistic, Problem, Span, Typed, Unsupported, Update, Variable,
-    When,
+    PLACE_BITS, PLACE_MASK, Predicate, Probabilistic, Problem, Span, Typed, Unsupported,
+    Update, Variable, When,
 )
 from ppddl.dialect import STRICT, Dialect
 from ppddl.errors import PPDDLError
@@ -300,9 +300,11 @@ def _merge_sections(items: list[_Section], what: str,
 class _ToAst(Transformer[Token, Any]):
     """Build AST nodes; each callback gets the children of one rule, tokens included.
 
-    A name or variable stays its token until the rule that holds it makes a node: most
-    are an atom's terms, which the atom keeps as shared objects and offsets
-    (`Atom.places`), so a term object and a span for each would only be thrown away.
+    A name or variable becomes an `_At` (its shared term object and where it is), not a
+    node: most are an atom's terms, which the atom keeps as shared objects and places
+    (`Atom.places`), so a term object and a span for each would only be thrown away; and
+    a Lark token held until its rule ends (a list of many thousands of objects) takes
+    some 300 bytes.
     """
 
     atoms = 0  # atoms built, for the progress reports
@@ -311,17 +313,26 @@ class _ToAst(Transformer[Token, Any]):
         super().__init__()
         # For the parse running (`parse` empties them at its end): one term object a
         # spelling, one tuple of variables (an atom's terms) a tuple of spellings, one
-        # tuple of type names a value.  (No attribute may have a rule's name: Lark would
-        # call it for the rule.)
+        # tuple of type names a value, one number a spelling.  (No attribute may have a
+        # rule's name: Lark would call it for the rule.)
         self.term_of: dict[str, Constant | Variable] = {}
         self.variable_tuples: dict[tuple[str, ...], tuple[Variable, ...]] = {}
         self.type_tuples: dict[tuple[str, ...], tuple[str, ...]] = {}
+        self.number_of: dict[str, Fraction] = {}  # a file writes the same few numbers
 
     def empty(self) -> None:
         """Forget the objects shared within the parse that ended."""
         self.term_of.clear()
         self.variable_tuples.clear()
         self.type_tuples.clear()
+        self.number_of.clear()
+
+    def _number(self, token: Token) -> Fraction:
+        """The value of a NUMBER token (`_number`), one `Fraction` a spelling."""
+        found = self.number_of.get(token)
+        if found is None:
+            found = self.number_of[str(token)] = _number(token)
+        return found
 
     def _shared(self, token: Token) -> Constant | Variable:
         """The term object, without a span, of a NAME or VARIABLE token's spelling."""
@@ -449,7 +460,7 @@ class _ToAst(Transformer[Token, Any]):
     # -- numeric expressions
 
     def number(self, c: list[Token]) -> _Number:
-        return _Number(_number(c[0]), _span(c[0]))
+        return _Number(self._number(c[0]), _span(c[0]))
 
     def function_term(self, c: list[Any]) -> FunctionTerm:
         head = c[1][0]
@@ -481,7 +492,7 @@ class _ToAst(Transformer[Token, Any]):
         return ForallEffect(c[2], c[4], _span(c[0], c[-1]))
 
     def branch(self, c: list[Any]) -> Branch:
-        return Branch(_number(c[0]), c[1], _span(c[0]))
+        return Branch(self._number(c[0]), c[1], _span(c[0]))
 
     def probabilistic(self, c: list[Any]) -> Probabilistic:
         return Probabilistic(tuple(c[1:-1]), _span(c[0], c[-1]))
@@ -594,7 +605,7 @@ class _ToAst(Transformer[Token, Any]):
         return _Section(":objects", c[1], _span(c[0], c[-1]))
 
     def fluent_value(self, c: list[Any]) -> FluentValue:
-        return FluentValue(c[2], _number(c[3]), _span(c[0], c[-1]))
+        return FluentValue(c[2], self._number(c[3]), _span(c[0], c[-1]))
 
     def init(self, c: list[Any]) -> _Section:
         return _Section(":init", tuple(c[1:-1]), _span(c[0], c[-1]))
@@ -604,7 +615,7 @@ class _ToAst(Transformer[Token, Any]):
         return _Section(":goal", c[1] if len(c) == 3 else And((), span), span)
 
     def goal_reward(self, c: list[Any]) -> _Section:
-        return _Section(":goal-reward", _Number(_number(c[1]), _span(c[1])),
+        return _Section(":goal-reward", _Number(self._number(c[1]), _span(c[1])),
                         _span(c[0], c[-1]))
 
     def metric(self, c: list[Any]) -> _Section:

@@ -1,10 +1,13 @@
-"""Large inputs: spans give the lines and columns Lark counts, the AST shares its names,
+"""Large inputs: spans give the lines and columns Lark counts, the AST shares its names and
+an atom's terms (and knows where they are), it takes a bounded number of bytes a character,
 parsing reports progress, and the command line refuses a file over its size limit with a
 message that says how to read it (issue 24; bench/check.py measures the time and memory)."""
 
 from __future__ import annotations
 
 import importlib.util
+import tracemalloc
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -84,3 +87,56 @@ def test_a_file_over_the_limit_is_refused_with_the_way_to_read_it(
     assert cli.main(["check", str(path), "--max-file-size", "0"]) == 0
     assert cli.main(["check", str(path)]) == 0  # the default limit is far above
     assert "1 passed" in capsys.readouterr().out
+
+
+def test_an_atom_knows_where_its_shared_terms_are() -> None:
+    far = " " * 5000
+    text = ("(define (domain d) (:predicates (p ?x ?y) (q ?x))\n"
+            "  (:action a :parameters (?x ?X ?y) :precondition (and (p ?x ?y) ( p\t?X  ?y)\n"
+            "    (q?x)) :effect (and (p ?x\n ?y) (not (q ?X)))))\n"
+            f"(define (problem r) (:domain d) (:objects a B) (:init (p a B) (p B{far}a)))\n")
+    domain, problem = parse(text)
+    atoms = [a for a in _atoms((domain, problem))]
+    assert len(atoms) == 7
+    for atom in atoms:
+        for k, term in enumerate(atom.terms):
+            span = atom.term_span(k)
+            assert span is not None and text[span.start:span.end] == term.spelling
+            line_start = text.rfind("\n", 0, span.start) + 1
+            assert (span.line, span.column) == (text.count("\n", 0, span.start) + 1,
+                                                span.start - line_start + 1)
+            assert (span.end_line, span.end_column) == (span.line,
+                                                        span.column + len(term.spelling))
+    first, second = atoms[0], atoms[1]  # (p ?x ?y), ( p ?X ?y): the same names, not spellings
+    assert first == second and first.terms[0].spelling == "?x"
+    assert second.terms[0].spelling == "?X" and first.terms[1] is second.terms[1]
+    assert first.places == 1  # one space between names: no offsets to keep
+    on_two_lines, far_apart = atoms[3], atoms[6]
+    assert not on_two_lines.places and on_two_lines.terms[1].span is not None
+    assert not far_apart.places
+
+
+def _atoms(x: object) -> Iterator[Atom]:
+    if isinstance(x, Atom):
+        yield x
+    elif isinstance(x, tuple):
+        for y in x:
+            yield from _atoms(y)
+    elif hasattr(x, "__dataclass_fields__"):
+        for name in x.__dataclass_fields__:
+            yield from _atoms(getattr(x, name))
+
+
+def test_the_ast_of_a_large_file_is_small(tmp_path: Path) -> None:
+    """Bytes the parsed AST holds per character of a generated file (bench/check.py
+    measures the whole command): a node and a span an atom, its terms shared."""
+    text = generated(tmp_path, 0.2).read_text(encoding="utf-8")
+    parse("(define (domain d))")  # the parser itself is built before counting
+    tracemalloc.start()
+    try:
+        definitions = parse(text)
+        held, _ = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert len(definitions) == 2
+    assert held / len(text) < 12.5
