@@ -223,9 +223,10 @@ class Engine:
         uid = len(self.nodes)
         if uid >= self.max_nodes:
             raise self._error(spec, f"the tree has more than {self.max_nodes:,} nodes with "
-                              "its SubTrees expanded (each SubTree is a copy of its tree); "
-                              "SubTrees that each use another twice double the tree at every "
-                              "level: use each fewer times, or write the repeated part once")
+                              "its SubTrees expanded (each SubTree is a copy of its tree; "
+                              "--max-nodes lifts the limit); SubTrees that each use another "
+                              "twice double the tree at every level: use each fewer times, "
+                              "or write the repeated part once")
         if depth > MAX_DEPTH:
             raise self._error(spec, f"the tree nests more than {MAX_DEPTH} levels deep with "
                               f"its SubTrees expanded (through {' → '.join(stack[:3])}"

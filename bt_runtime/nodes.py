@@ -154,7 +154,8 @@ class Node:
                               f"{engine.max_ticks_per_tick:,} times ({self.spec.label} "
                               "again and again: a loop that never returns RUNNING, such as "
                               "Repeat num_cycles=\"-1\" around a child that succeeds at "
-                              "once); give the loop a count, or a child that runs")
+                              "once); give the loop a count, or a child that runs "
+                              "(--max-ticks-per-tick lifts the limit)")
         events = engine.events
         if events is None:
             return self._execute()

@@ -43,6 +43,8 @@ import numpy as np
 from bt_runtime.engine import (
     BUILTINS,
     IDLE,
+    MAX_NODES,
+    MAX_TICKS_PER_TICK,
     Action,
     Engine,
     LoadError,
@@ -62,6 +64,21 @@ MAX_KEPT_STEPS = 200_000
 """Most steps a run keeps in memory (a step with its trace costs about 1-4 KB): a longer
 run is refused where its length is known before it starts (`planned_ticks`), and stopped
 with a message where it is not.  `steps` streams a run of any length instead."""
+
+
+@dataclass(frozen=True)
+class Limits:
+    """What one run may grow to, each checked before it grows (issue 26): the runtime
+    nodes of the tree with its SubTrees expanded, the node ticks within one tick of the
+    root, and the steps a run keeps in memory.  A refusal names the `simulate` option
+    that lifts it (`--max-nodes`, `--max-ticks-per-tick`, `--max-steps`)."""
+
+    nodes: int = MAX_NODES
+    ticks_per_tick: int = MAX_TICKS_PER_TICK
+    steps: int = MAX_KEPT_STEPS
+
+
+LIMITS = Limits()
 
 Check = Callable[[Leaf], bool]
 Start = Callable[[Leaf], Status]
@@ -337,22 +354,27 @@ def _a(kind: str) -> str:
 
 def simulate(tree: Tree, world: World, *, hz: float = 10.0, max_ticks: int | None = None,
              until_done: bool = False, record: bool = True, path: str = "",
-             registration: Registration | None = None) -> tuple[list[Step], Engine]:
+             registration: Registration | None = None, limits: Limits = LIMITS
+             ) -> tuple[list[Step], Engine]:
     """Bind `tree` in `world`, tick it until the world is over (or `max_ticks`, or with
     `until_done` until the tree finishes), then halt it.  Without `record` no step is kept
     and no trace is made (a study's lean run).  `registration` replaces the world's own
     (a robot with leaves of its own besides the world's: the world's, extended)."""
-    engine = start(tree, world, hz=hz, path=path, trace=record, registration=registration)
+    engine = start(tree, world, hz=hz, path=path, trace=record, registration=registration,
+                   limits=limits)
     return run(engine, world, max_ticks=max_ticks, until_done=until_done,
-               record=record), engine
+               record=record, limits=limits), engine
 
 
 def start(tree: Tree, world: World, *, hz: float = 10.0, path: str = "",
-          trace: bool = True, registration: Registration | None = None) -> Engine:
-    """An engine running `tree`, bound to `world`'s registration (not yet ticked)."""
+          trace: bool = True, registration: Registration | None = None,
+          limits: Limits = LIMITS) -> Engine:
+    """An engine running `tree`, bound to `world`'s registration (not yet ticked), within
+    `limits`' nodes and node ticks per tick."""
     resolved, registry, used = bind(tree, registration or world.registration(), path)
     world.bound(used)
-    return Engine(resolved, registry, hz=hz, path=path, trace=trace)
+    return Engine(resolved, registry, hz=hz, path=path, trace=trace, max_nodes=limits.nodes,
+                  max_ticks_per_tick=limits.ticks_per_tick)
 
 
 def idle(world: World, hz: float = 10.0, max_ticks: int | None = None) -> list[Step]:
@@ -369,19 +391,20 @@ def idle(world: World, hz: float = 10.0, max_ticks: int | None = None) -> list[S
 
 
 def run(engine: Engine, world: World, *, max_ticks: int | None = None,
-        until_done: bool = False, record: bool = True,
-        max_kept: int = MAX_KEPT_STEPS) -> list[Step]:
+        until_done: bool = False, record: bool = True, limits: Limits = LIMITS
+        ) -> list[Step]:
     """Tick an engine bound to `world` (by `start`) until the world is over, as
     `simulate` does; the engine's `last` is the root's status at the last tick.  More
-    than `max_kept` recorded steps is refused (`steps` streams them instead)."""
+    than `limits.steps` recorded steps is refused (`steps` streams them instead)."""
     kept: list[Step] = []
     for step in steps(engine, world, max_ticks=max_ticks, until_done=until_done,
                       record=record):
         if record:
-            if len(kept) >= max_kept:
-                raise LoadError(f"the run passed {max_kept:,} ticks, the most a run keeps in "
-                                "memory (about 1-4 KB each); run a shorter one (its "
-                                "duration, --hz, episodes or horizon)", engine.path)
+            if len(kept) >= limits.steps:
+                raise LoadError(f"the run passed {limits.steps:,} ticks, the most a run keeps "
+                                "in memory (about 1-4 KB each; --max-steps lifts the limit); "
+                                "run a shorter one (its duration, --hz, episodes or "
+                                "horizon)", engine.path)
             kept.append(step)
     return kept
 
@@ -421,6 +444,7 @@ def planned_ticks(seconds: float, hz: float, what: str = "the run",
     ticks = seconds * hz
     if not ticks <= limit:  # nan too
         raise LoadError(f"{what} of {seconds:g} s at {hz:g} Hz is {ticks:,.0f} ticks, more "
-                        f"than the {limit:,} a run keeps in memory (about 1-4 KB each); run "
-                        "a shorter one, or at a lower --hz")
+                        f"than the {limit:,} a run keeps in memory (about 1-4 KB each; "
+                        "--max-steps lifts the limit); run a shorter one, or at a lower "
+                        "--hz")
     return max(1, round(ticks))

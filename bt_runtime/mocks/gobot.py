@@ -52,7 +52,7 @@ from bt_runtime.mocks.gobot_config import STIMULI, World
 from bt_runtime.mocks.gobot_population import Child
 from bt_runtime.mocks.gobot_space import Draws, Floor, Gap, circle_gap, wrap
 from bt_runtime.spec import Tree
-from bt_runtime.world import Registration, Step, idle, planned_ticks, simulate
+from bt_runtime.world import MAX_KEPT_STEPS, Registration, Step, idle, planned_ticks, simulate
 from bt_runtime.world import World as WorldProtocol
 
 ZONES = ("(infant-robot-distance direct-social-interaction)",
@@ -117,13 +117,13 @@ class GobotWorld(WorldProtocol):
 
     def __init__(self, world: World, child: Child, rng: np.random.Generator, *,
                  seconds: float = 300.0, hz: float = 10.0, path: str = "",
-                 carry: Carry | None = None) -> None:
+                 carry: Carry | None = None, max_steps: int = MAX_KEPT_STEPS) -> None:
         if not seconds > 0 or not hz > 0:
             raise LoadError(f"a run needs a positive duration and rate, not {seconds} s at "
                             f"{hz} Hz", path)
         self.world, self.child, self.path = world, child, path
         try:
-            ticks = planned_ticks(seconds, hz, "a GoBot run")
+            ticks = planned_ticks(seconds, hz, "a GoBot run", max_steps)
         except LoadError as error:
             raise LoadError(error.message, path) from None
         self.hz, self.ticks = hz, ticks

@@ -39,7 +39,7 @@ from bt_runtime.mocks.nao_story import EPS, MODES, Press, Storytelling, Trial, l
 from bt_runtime.mocks.nao_world import TASKS, Child, Profile, Shift, Wizard, World
 from bt_runtime.mocks.table import leaf_key
 from bt_runtime.spec import Tree, TreeError
-from bt_runtime.world import Registration, Step, simulate
+from bt_runtime.world import LIMITS, Limits, Registration, Step, simulate
 from bt_runtime.world import World as WorldProtocol
 
 SESSION_ACTIONS = ("IntroduceRobot", "IntroduceCharacter", "TellStory", "ChooseScreen",
@@ -322,13 +322,13 @@ class NaoPromptingMock(Storytelling, WorldProtocol):
 
 
 def run(tree: Tree, mock: NaoPromptingMock, *, record: bool = False,
-        path: str = "") -> list[Step]:
+        path: str = "", limits: Limits = LIMITS) -> list[Step]:
     """Tick the session `tree` (see `nao_session.session_tree`) in `mock` until the session
     is over, the child has left, or the tree has finished (then halt it).  With `record`,
     return a step per tick (atoms, actions, status, trace and the mock's state); without,
     run lean and return no steps."""
     steps, engine = simulate(tree, mock, hz=mock.world.session["hz"], until_done=True,
-                             record=record, path=path)
+                             record=record, path=path, limits=limits)
     if engine.last is not RUNNING and not mock.over:
         mock.note(f"the session tree returned {engine.last} before the session was over")
     return steps
@@ -376,9 +376,10 @@ def simulate_session(prompting: Tree, session: Tree, world: World, *, profile: P
 
 def run_session(prompting: Tree, session: Tree, world: World, *, profile: Profile | None,
                 seed: int, first_mode: str | None = None, first_screen: str | None = None,
-                record: bool = True, path: str = "") -> tuple[NaoPromptingMock, list[Step]]:
+                record: bool = True, path: str = "", limits: Limits = LIMITS
+                ) -> tuple[NaoPromptingMock, list[Step]]:
     """`simulate_session`'s run: the mock after the session, and the steps (with
-    `record`)."""
+    `record`), within `limits`."""
     from bt_runtime.mocks.nao_session import session_tree
 
     tree = session_tree(session, prompting)
@@ -387,7 +388,7 @@ def run_session(prompting: Tree, session: Tree, world: World, *, profile: Profil
     screen = first_screen or SCREENS[int(rng.integers(2))]
     child = profile if profile is not None else world.draw_profile(rng)
     mock = NaoPromptingMock(world, child, rng, first_mode=mode, first_screen=screen)
-    return mock, run(tree, mock, record=record, path=path)
+    return mock, run(tree, mock, record=record, path=path, limits=limits)
 
 
 def describe(log: dict[str, Any]) -> list[str]:

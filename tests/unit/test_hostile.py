@@ -164,6 +164,43 @@ def test_subtrees_count_toward_the_depth_guard(tmp_path: Path,
         "the tree nests more than 200 levels deep with its SubTrees expanded")
 
 
+def test_each_run_limit_is_named_and_moved_by_its_option(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The runtime's budgets: a small limit refuses what the default runs, and the message
+    names the option that lifts it; the same run with the limit raised passes."""
+    write(tmp_path, "loop.xml", '<root BTCPP_format="4"><BehaviorTree ID="M"><Repeat '
+          'num_cycles="500"><AlwaysSuccess/></Repeat></BehaviorTree></root>')
+    write(tmp_path, "s.jsonl", '{"true_atoms": []}\n')
+    base = ["simulate", "table", "loop.xml", "s.jsonl"]
+    run(tmp_path, capsys, base, 0, "")
+    run(tmp_path, capsys, [*base, "--max-ticks-per-tick", "100"], 1,
+        "more than 100 times (Repeat again and again")
+    assert "(--max-ticks-per-tick lifts the limit)" in run(
+        tmp_path, capsys, [*base, "--max-ticks-per-tick", "400"], 1, "more than 400 times")
+    run(tmp_path, capsys, [*base, "--max-nodes", "1"], 1,
+        "the tree has more than 1 nodes with its SubTrees expanded (each SubTree is a copy "
+        "of its tree; --max-nodes lifts the limit)")
+    run(tmp_path, capsys, [*base, "--max-nodes", "2"], 0, "")
+    gobot = ["simulate", "gobot", str(GOBOT_TREE), "--duration", "60"]
+    run(tmp_path, capsys, [*gobot, "--max-steps", "599"], 1,
+        "a GoBot run of 60 s at 10 Hz is 600 ticks, more than the 599 a run keeps in memory "
+        "(about 1-4 KB each; --max-steps lifts the limit)")
+    run(tmp_path, capsys, [*gobot, "--max-steps", "600"], 0, "")
+    run(tmp_path, capsys, [*base, "--max-steps", "0"], 2,
+        "argument --max-steps: must be positive, not 0")
+
+
+def test_a_run_that_outgrows_its_steps_names_the_option(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Where a run's length is not known before it starts (the model world's episodes end
+    when the task does), it is stopped when it passes --max-steps."""
+    run(tmp_path, capsys, ["simulate", "model", str(GOBOT_TREE), "--domain", str(GOBOT),
+                           "--episodes", "3", "--horizon", "50", "--json", "log.json",
+                           "--max-steps", "20"], 1,
+        "the run passed 20 ticks, the most a run keeps in memory (about 1-4 KB each; "
+        "--max-steps lifts the limit)")
+
+
 def full_tree(depth: int, tag: str) -> str:
     def node(d: int) -> str:
         return '<Condition ID="c" name="(p)"/>' if d == 0 else \
@@ -391,3 +428,86 @@ def test_an_output_that_is_an_input(tmp_path: Path, capsys: pytest.CaptureFixtur
     for target in ("u.ppddl", "link.xml"):
         run(tmp_path, capsys, ["compile", "u.ppddl", "-o", target], 1,
             "is an input of this run")
+
+
+# ---------------------------------------------------------------- a study killed mid-write
+
+KILLER = r"""
+import os, sys
+from pathlib import Path
+import btsynth.cli.studies as studies
+
+out, at, text = Path(sys.argv[1]), int(sys.argv[2]), sys.argv[3]
+calls = 0
+
+
+def counted(owner, name):
+    real = getattr(owner, name)
+
+    def call(*args, **kwargs):
+        global calls
+        calls += 1
+        if calls == at:
+            os._exit(137)  # as kill -9: no finally, no handler, no clean-up
+        return real(*args, **kwargs)
+    setattr(owner, name, call)
+
+
+for owner, name in ((Path, "write_bytes"), (Path, "write_text"), (Path, "mkdir"),
+                    (os, "chmod"), (os, "rename"), (studies, "_exchange"),
+                    (studies.shutil, "rmtree")):
+    counted(owner, name)
+files = {"results.json": text.encode() * 3, "report.md": text.encode(),
+         "figures/figure.svg": b"<svg>" + text.encode() + b"</svg>"}
+studies.write_study(out, files)
+print(calls)
+"""
+
+
+def study_folder(out: Path) -> dict[str, bytes] | None:
+    if not out.exists():
+        return None
+    return {str(p.relative_to(out)): p.read_bytes() for p in sorted(out.rglob("*"))
+            if p.is_file()}
+
+
+def killed_study(out: Path, at: int, text: str) -> int:
+    import subprocess
+    import sys
+    done = subprocess.run([sys.executable, "-c", KILLER, str(out), str(at), text],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode in (0, 137), done.stderr
+    return done.returncode
+
+
+@pytest.mark.parametrize("earlier", [True, False], ids=["over-an-earlier-study", "new"])
+def test_a_study_killed_between_its_writes_leaves_the_old_folder_or_the_new(
+        tmp_path: Path, earlier: bool) -> None:
+    """Issue 26: the study's one writer killed (as by kill -9: `os._exit`, no clean-up) at
+    each of its file-system calls in turn leaves at `--out` the earlier study's folder
+    (or none) or the new one, whole, never a mix."""
+    out = tmp_path / "study"
+    if earlier:
+        assert killed_study(out, 0, "old") == 0
+    old = study_folder(out)
+    assert killed_study(tmp_path / "reference", 0, "new") == 0
+    new = study_folder(tmp_path / "reference")
+    assert new is not None and old != new and ".btsynth-study" in new
+    outcomes = []
+    for at in range(1, 100):
+        status = killed_study(out, at, "new")
+        found = study_folder(out)
+        assert found in (old, new), (at, found)
+        outcomes.append(found == new)
+        if status == 0:
+            break
+        if found == new:  # put the earlier study back for the next kill
+            if earlier:
+                assert killed_study(out, 0, "old") == 0
+            else:
+                import shutil
+                shutil.rmtree(out)
+    else:
+        raise AssertionError("the writer never finished")
+    assert at > 5 and not outcomes[0] and outcomes[-1], outcomes  # killed early: the old
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["reference", "study"]  # cleaned

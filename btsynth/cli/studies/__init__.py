@@ -8,12 +8,14 @@ A study's folder is written as a whole: every file into a temporary folder besid
 with a manifest (`.btsynth-study`, the files' names and SHA-256), then swapped into place.
 A study killed at any moment leaves the old folder or the new one, never a mix, and never
 files of an earlier study beside a later one's.  A non-empty `--out` that a study did not
-write (no manifest) is refused, unless `--force`.
+write (no manifest) is refused, unless `--force`.  The temporary folders a killed study
+leaves beside `--out` (`.NAME.new.*`) are removed by the next study written there.
 """
 
 from __future__ import annotations
 
 import argparse
+import glob
 import hashlib
 import os
 import shutil
@@ -116,6 +118,10 @@ def write_study(out: Path, files: Mapping[str, bytes]) -> None:
                            f"{error.strerror or error}") from None
     finally:
         shutil.rmtree(staging, ignore_errors=True)  # the earlier study, after a swap
+    for kind in ("new", "old"):  # what studies killed while writing here left
+        for left in out.parent.glob(f".{glob.escape(out.name)}.{kind}.*"):
+            if left.is_dir() and not left.is_symlink():
+                shutil.rmtree(left, ignore_errors=True)
 
 
 def _exchange(a: Path, b: Path) -> bool:

@@ -21,7 +21,7 @@ from btsynth.cli.files import write
 from btsynth.errors import BtsynthError
 
 if TYPE_CHECKING:
-    from bt_runtime.world import Step
+    from bt_runtime.world import Limits, Step
 
 ROOT = Path(__file__).resolve().parents[3]
 """The source tree, in a checkout or an editable install."""
@@ -89,6 +89,28 @@ def common(parser: argparse.ArgumentParser, *, trace: bool = True,
                             help=f"simulated seconds ({duration}; at most {MAX_SECONDS:g})")
     if child is not None:
         parser.add_argument("--child", metavar="TEXT", help=child)
+    _limits(parser)
+
+
+def _limits(parser: argparse.ArgumentParser) -> None:
+    from bt_runtime.world import LIMITS
+    group = parser.add_argument_group("limits (a run is refused past them, before it grows)")
+    group.add_argument("--max-nodes", type=positive(int), default=LIMITS.nodes, metavar="N",
+                       help="most nodes of the tree with its SubTrees expanded (default "
+                            f"{LIMITS.nodes:,})")
+    group.add_argument("--max-ticks-per-tick", type=positive(int),
+                       default=LIMITS.ticks_per_tick, metavar="N",
+                       help="most node ticks within one tick of the root: a loop that never "
+                            f"returns RUNNING (default {LIMITS.ticks_per_tick:,})")
+    group.add_argument("--max-steps", type=positive(int), default=LIMITS.steps, metavar="N",
+                       help="most steps a run keeps in memory, about 1-4 KB each (default "
+                            f"{LIMITS.steps:,})")
+
+
+def limits(args: argparse.Namespace) -> Limits:
+    """The run's `Limits` from `--max-nodes`, `--max-ticks-per-tick` and `--max-steps`."""
+    from bt_runtime.world import Limits
+    return Limits(int(args.max_nodes), int(args.max_ticks_per_tick), int(args.max_steps))
 
 
 def check_picture(args: argparse.Namespace) -> None:

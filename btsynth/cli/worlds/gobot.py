@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from btsynth.cli.files import read_labels, read_text, read_tree, write
-from btsynth.cli.worlds import common
+from btsynth.cli.worlds import common, limits
 
 if TYPE_CHECKING:
     from bt_runtime.mocks.gobot import GobotRun
@@ -69,8 +69,10 @@ def simulate(args: argparse.Namespace) -> int:
     seconds = DURATION if args.duration is None else args.duration
     rng = np.random.default_rng(seed)
     child = child_from_text(args.child, world, rng)
-    mock = GobotWorld(world, child, rng, seconds=seconds, hz=args.hz, path=str(args.tree))
-    steps, engine = tick_all(tree, mock, hz=args.hz, path=str(args.tree))
+    bounds = limits(args)
+    mock = GobotWorld(world, child, rng, seconds=seconds, hz=args.hz, path=str(args.tree),
+                      max_steps=bounds.steps)
+    steps, engine = tick_all(tree, mock, hz=args.hz, path=str(args.tree), limits=bounds)
     run = GobotRun(tuple(steps), world, child, args.hz, seconds, mock.kid.steps, mock.carry())
     measures = measure(run)
     kid = child.as_json()

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 from btsynth.cli.arguments import MAX_EPISODES, MAX_HORIZON, model_arguments, positive
 from btsynth.cli.files import read_labels, read_tree, write_json
-from btsynth.cli.worlds import common, write_timeline
+from btsynth.cli.worlds import common, limits, write_timeline
 from btsynth.errors import BtsynthError
 
 if TYPE_CHECKING:
@@ -65,7 +65,8 @@ def simulate(args: argparse.Namespace) -> int:
                        args.episodes, horizon)
     # The steps are kept only where they are shown or written: the returns need none.
     kept = bool(args.trace or args.json or args.svg)
-    steps, engine = simulate(tree, world, hz=args.hz, path=str(args.tree), record=kept)
+    steps, engine = simulate(tree, world, hz=args.hz, path=str(args.tree), record=kept,
+                             limits=limits(args))
     if args.trace:
         for step in steps:
             print(f"tick {step.tick}: {' '.join(step.true_atoms)} -> "

@@ -16,7 +16,7 @@ from __future__ import annotations
 import argparse
 
 from btsynth.cli.files import read_labels, read_text, read_tree, write_json
-from btsynth.cli.worlds import common, shown, write_timeline
+from btsynth.cli.worlds import common, limits, shown, write_timeline
 from btsynth.errors import BtsynthError
 
 
@@ -62,7 +62,7 @@ def simulate(args: argparse.Namespace) -> int:
     gestures = gestures_of(args.gestures, rng)
     child = child_from_text(config, args.child or "asd", rng)
     world = ImitationWorld(config, child, gestures, rng)
-    steps, _ = tick_all(tree, world, hz=args.hz, path=str(args.tree))
+    steps, _ = tick_all(tree, world, hz=args.hz, path=str(args.tree), limits=limits(args))
     about = child.as_json()
     print(f"NAO imitation: {shown(args.tree)}, seed {seed}; {str(about['profile']).upper()} "
           f"child, age {about['age']:.1f}, skill {about['skill']:.2f}, "

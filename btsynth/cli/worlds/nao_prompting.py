@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from btsynth.cli.files import read_labels, read_text, read_tree, write_json
-from btsynth.cli.worlds import bundled, common, shown, write_timeline
+from btsynth.cli.worlds import bundled, common, limits, shown, write_timeline
 
 SESSION = "nao_prompting_session.xml"
 
@@ -58,7 +58,7 @@ def simulate(args: argparse.Namespace) -> int:
     record = bool(args.json or args.svg)
     mock, steps = run_session(prompting, session, world, profile=profile, seed=seed,
                               first_mode=args.first_mode, first_screen=args.first_screen,
-                              record=record, path=str(session_path))
+                              record=record, path=str(session_path), limits=limits(args))
     log = simulation_json(mock, steps) if record else mock.log()
     given = "given" if profile is not None else "drawn from the population"
     print(f"NAO prompting: {shown(args.tree)} in {shown(session_path)}, seed {seed}; child "

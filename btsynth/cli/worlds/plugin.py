@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from btsynth.cli.files import read_labels, read_text, read_tree, write_json
-from btsynth.cli.worlds import WORLDS, common, shown, write_timeline
+from btsynth.cli.worlds import WORLDS, common, limits, shown, write_timeline
 from btsynth.errors import BtsynthError
 
 if TYPE_CHECKING:
@@ -119,9 +119,10 @@ def simulate(args: argparse.Namespace) -> int:
     person_rng, world_rng = rng.spawn(2)
     person = person_of(args.person, cls, params, person_rng)
     world = cls(params, world_rng, person)  # type: ignore[call-arg]
-    engine = start(tree, world, hz=args.hz, path=str(args.tree))
+    bounds = limits(args)
+    engine = start(tree, world, hz=args.hz, path=str(args.tree), limits=bounds)
     ticks = None if args.duration is None else max(1, round(args.duration * args.hz))
-    steps = run(engine, world, max_ticks=ticks)
+    steps = run(engine, world, max_ticks=ticks, limits=bounds)
     width = max(4, len(str(len(steps) - 1)))
     print(f"{spec}: {shown(args.tree)}, seed {args.seed}; person {json.dumps(person)}")
     print(f"{'tick':>{width}}  {'time':>7}  {'status':<7}  {'actions':<24}  true atoms")

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from btsynth.cli.arguments import positive
 from btsynth.cli.files import json_list, read_labels, read_text, read_tree
-from btsynth.cli.worlds import common, write_timeline
+from btsynth.cli.worlds import common, limits, write_timeline
 from btsynth.errors import BtsynthError
 
 
@@ -35,18 +35,19 @@ def simulate(args: argparse.Namespace) -> int:
 
     The steps are printed and logged as they come, none kept (issue 26: a run of a
     million ticks in bounded memory), except for a picture (`--svg`), which needs them
-    all and is refused past `bt_runtime.world.MAX_KEPT_STEPS`."""
+    all and is refused past `--max-steps`."""
     from bt_runtime.engine import describe
     from bt_runtime.mocks.table import TableWorld, read_states
-    from bt_runtime.world import MAX_KEPT_STEPS, Step, start, steps
+    from bt_runtime.world import Step, start, steps
     tree = read_tree(args.tree, read_labels(args.labels))
     states = read_states(read_text(args.states), str(args.states))
-    if args.svg and len(states) > MAX_KEPT_STEPS:
+    if args.svg and len(states) > args.max_steps:
         raise BtsynthError(f"{args.svg}: a picture of {len(states):,} ticks is more than the "
-                           f"{MAX_KEPT_STEPS:,} a run keeps in memory; draw a part of the "
-                           "states, or leave out --svg (the log streams)")
+                           f"{args.max_steps:,} a run keeps in memory (--max-steps lifts the "
+                           "limit); draw a part of the states, or leave out --svg (the log "
+                           "streams)")
     mock = TableWorld(states, args.action_ticks)
-    engine = start(tree, mock, hz=args.hz, path=str(args.tree))
+    engine = start(tree, mock, hz=args.hz, path=str(args.tree), limits=limits(args))
     unknown = mock.unknown(tree)
     if unknown:
         listed = ", ".join(unknown[:5]) + (f" and {len(unknown) - 5} more"
