@@ -42,6 +42,7 @@ from bt_runtime.nodes import PortSpec as PortSpec
 from bt_runtime.nodes import TickError as TickError
 from bt_runtime.spec import FAILURE as FAILURE
 from bt_runtime.spec import IDLE as IDLE
+from bt_runtime.limits import MAX_NODES, MAX_TICKS_PER_TICK
 from bt_runtime.spec import MAX_DEPTH, POST_CONDITIONS, PRE_CONDITIONS, Tree
 from bt_runtime.spec import RUNNING as RUNNING
 from bt_runtime.spec import SKIPPED as SKIPPED
@@ -49,14 +50,6 @@ from bt_runtime.spec import SUCCESS as SUCCESS
 from bt_runtime.spec import Node as Spec
 from bt_runtime.spec import Status as Status
 
-MAX_NODES = 100_000
-"""Most runtime nodes a tree is built with, SubTrees expanded (each SubTree is a copy of
-its tree, as in BT.CPP): a 3 KB file whose SubTrees double 30 times would be 2^31 nodes.
-Real trees have hundreds; a node costs about 2 KB."""
-MAX_TICKS_PER_TICK = 1_000_000
-"""Most node ticks within one tick of the root: a `Repeat num_cycles="-1"` around a
-child that succeeds at once loops inside one tick for ever (as in BT.CPP), and is refused
-when it passes this count."""
 BUILTINS = frozenset(BUILTIN_LEAVES)
 NODES = {**CONTROLS, **DECORATORS}
 """The leaves BT.CPP 4.8 has built in (a world does not bind them)."""

@@ -43,8 +43,6 @@ import numpy as np
 from bt_runtime.engine import (
     BUILTINS,
     IDLE,
-    MAX_NODES,
-    MAX_TICKS_PER_TICK,
     Action,
     Engine,
     LoadError,
@@ -57,28 +55,12 @@ from bt_runtime.engine import RUNNING as RUNNING
 from bt_runtime.engine import SUCCESS as SUCCESS
 from bt_runtime.engine import Leaf as Leaf
 from bt_runtime.engine import Status as Status
+from bt_runtime.limits import LIMITS as LIMITS
+from bt_runtime.limits import MAX_KEPT_STEPS as MAX_KEPT_STEPS
+from bt_runtime.limits import Limits as Limits
 from bt_runtime.parameters import Parameters as Parameters
 from bt_runtime.spec import Node, Tree, model_id
 
-MAX_KEPT_STEPS = 200_000
-"""Most steps a run keeps in memory (a step with its trace costs about 1-4 KB): a longer
-run is refused where its length is known before it starts (`planned_ticks`), and stopped
-with a message where it is not.  `steps` streams a run of any length instead."""
-
-
-@dataclass(frozen=True)
-class Limits:
-    """What one run may grow to, each checked before it grows (issue 26): the runtime
-    nodes of the tree with its SubTrees expanded, the node ticks within one tick of the
-    root, and the steps a run keeps in memory.  A refusal names the `simulate` option
-    that lifts it (`--max-nodes`, `--max-ticks-per-tick`, `--max-steps`)."""
-
-    nodes: int = MAX_NODES
-    ticks_per_tick: int = MAX_TICKS_PER_TICK
-    steps: int = MAX_KEPT_STEPS
-
-
-LIMITS = Limits()
 
 Check = Callable[[Leaf], bool]
 Start = Callable[[Leaf], Status]

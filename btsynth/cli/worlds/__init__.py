@@ -21,7 +21,8 @@ from btsynth.cli.files import write
 from btsynth.errors import BtsynthError
 
 if TYPE_CHECKING:
-    from bt_runtime.world import Limits, Step
+    from bt_runtime.limits import Limits
+    from bt_runtime.world import Step
 
 ROOT = Path(__file__).resolve().parents[3]
 """The source tree, in a checkout or an editable install."""
@@ -93,7 +94,7 @@ def common(parser: argparse.ArgumentParser, *, trace: bool = True,
 
 
 def _limits(parser: argparse.ArgumentParser) -> None:
-    from bt_runtime.world import LIMITS
+    from bt_runtime.limits import LIMITS
     group = parser.add_argument_group("limits (a run is refused past them, before it grows)")
     group.add_argument("--max-nodes", type=positive(int), default=LIMITS.nodes, metavar="N",
                        help="most nodes of the tree with its SubTrees expanded (default "
@@ -109,7 +110,7 @@ def _limits(parser: argparse.ArgumentParser) -> None:
 
 def limits(args: argparse.Namespace) -> Limits:
     """The run's `Limits` from `--max-nodes`, `--max-ticks-per-tick` and `--max-steps`."""
-    from bt_runtime.world import Limits
+    from bt_runtime.limits import Limits
     return Limits(int(args.max_nodes), int(args.max_ticks_per_tick), int(args.max_steps))
 
 
