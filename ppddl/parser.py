@@ -24,7 +24,6 @@ from contextvars import ContextVar
 from dataclasses import replace
 from fractions import Fraction
 from functools import cache
-from importlib.resources import files
 from typing import Any, NamedTuple
 
 from lark import Lark, Token, Transformer
@@ -125,7 +124,11 @@ def _uniform(e: Effect) -> Effect:
 
 @cache
 def _parser() -> Lark:
-    grammar = files("ppddl").joinpath("grammar.lark").read_text(encoding="utf-8")
+    # Beside this module in a checkout and in any install (package data); not through
+    # importlib.resources, whose imports (tempfile, zipfile, …) cost 5-8 ms a start-up.
+    with open(os.path.join(os.path.dirname(__file__), "grammar.lark"), encoding="utf-8"
+              ) as source:
+        grammar = source.read()
     return Lark(grammar, parser="lalr", lexer="contextual", transformer=_ToAst(),
                 maybe_placeholders=False, cache=_grammar_cache())
 

@@ -9,7 +9,6 @@ import json
 import os
 import stat
 import sys
-import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import IO, TYPE_CHECKING
@@ -134,9 +133,8 @@ def write_bytes(path: Path, data: bytes) -> None:
     path = Path(os.path.realpath(path))
     temporary: Path | None = None
     try:
-        with tempfile.NamedTemporaryFile("wb", dir=path.parent, prefix=f".{path.name}.",
-                                         delete=False) as handle:
-            temporary = Path(handle.name)
+        fd, temporary = _temporary(path)
+        with os.fdopen(fd, "wb") as handle:
             handle.write(data)
         mask = os.umask(0)
         os.umask(mask)
@@ -148,6 +146,20 @@ def write_bytes(path: Path, data: bytes) -> None:
     finally:
         if temporary is not None:
             temporary.unlink(missing_ok=True)
+
+
+def _temporary(target: Path) -> tuple[int, Path]:
+    """A new file beside `target` (`.NAME.` and 12 random hex digits), open for writing and
+    readable by its owner only, as `tempfile.mkstemp` makes one (without the 4 ms its
+    imports add to every command's start-up)."""
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0)
+    for _ in range(100):
+        name = target.with_name(f".{target.name}.{os.urandom(6).hex()}")
+        try:
+            return os.open(name, flags, 0o600), name
+        except FileExistsError:
+            continue
+    raise FileExistsError(errno.EEXIST, "no unused name for a temporary file", str(name))
 
 
 def write(path: Path, text: str) -> None:
@@ -170,10 +182,9 @@ def json_list(path: Path, key: str) -> Iterator[Callable[[object], None]]:
     else:
         target = Path(os.path.realpath(path))
         try:
-            fd, name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.")
+            fd, temporary = _temporary(target)
         except OSError as error:
             raise BtsynthError(f"{path}: cannot write: {error.strerror}") from None
-        temporary = Path(name)
         handle = os.fdopen(fd, "w", encoding="utf-8")
     count = 0
 
