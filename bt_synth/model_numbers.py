@@ -240,14 +240,19 @@ class Catalogue:
 
     # -- outcomes
 
+    def reads(self, a: int) -> int:
+        """The variables ground action `a`'s `when` conditions read (a mask): its outcomes
+        are the same in every state that agrees on them."""
+        reads = self._reads.get(a)
+        if reads is None:
+            reads = self._reads[a] = read_mask(self.grounding.actions[a].effect)
+        return reads
+
     def outcomes(self, a: int, state: int) -> tuple[Outcome, ...]:
         """The unmerged, labelled outcomes of ground action `a` in `state`.  They depend on
         the state only through the atoms the action's `when` conditions read, so they are
         labelled once per context (the values of those atoms), not once per state."""
-        reads = self._reads.get(a)
-        if reads is None:
-            reads = self._reads[a] = read_mask(self.grounding.actions[a].effect)
-        key = (a, state & reads)
+        key = (a, state & self.reads(a))
         found = self._cache.get(key)
         if found is None:
             action = self.grounding.actions[a]

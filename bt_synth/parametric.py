@@ -434,46 +434,15 @@ class Analysis:
         goal = mdp.grounding.goal_reward if mdp.grounding.terminal_goal else 0.0
         self.goal_reward = goal
         # Every selectable row's labelled outcomes, flat (`OutcomeTable`), in row order.
-        row_of, target = [], []
-        c_out, c_node, c_cat, c_val = [], [], [], []
-        g_out, g_num, g_amt = [], [], []
-        values = catalogue.values
-        index = self.index
-        checked = []  # the rows whose outcomes rebuild them (`_check_rows`)
-        k = 0
-        for a, i in zip(*np.nonzero(mdp.selectable & ~mdp.terminal)):
-            row = int(a) * self.S + int(i)
-            state = mdp.states[i]
-            checked.append(row)
-            for o in catalogue.outcomes(int(a), state):
-                j = index.get(o.successor(state))
-                if j is None:
-                    continue  # a zero-probability branch that leaves the state space
-                row_of.append(row)
-                target.append(j)
-                for node, category in o.choices:
-                    c_out.append(k)
-                    c_node.append(node)
-                    c_cat.append(category)
-                    c_val.append(values[node][category])
-                for number, amount in o.gains:
-                    g_out.append(k)
-                    g_num.append(number)
-                    g_amt.append(amount)
-                k += 1
-        ints = np.int64
-        t = self._table = OutcomeTable(
-            np.asarray(row_of, dtype=ints), np.asarray(target, dtype=ints),
-            np.asarray(c_out, dtype=ints), np.asarray(c_node, dtype=ints),
-            np.asarray(c_cat, dtype=ints), np.asarray(c_val, dtype=np.float64),
-            np.asarray(g_out, dtype=ints), np.asarray(g_num, dtype=ints),
-            np.asarray(g_amt, dtype=np.float64))
+        actions, states = np.nonzero(mdp.selectable & ~mdp.terminal)
+        table = _outcome_table if len(mdp.grounding.atoms) <= 62 else _outcome_table_by_state
+        t = self._table = table(catalogue, mdp, actions, states)
         # Which rows each number enters (ascending).
         self.of_node = _rows_by(t.row[t.choice_outcome], t.choice_node)
         written = t.gain_number >= 0
         self.of_reward = _rows_by(t.row[t.gain_outcome[written]], t.gain_number[written])
         self.to_goal: list[int] = np.unique(t.row[mdp.terminal[t.target]]).tolist()
-        self._check_rows(np.asarray(checked, dtype=ints))
+        self._check_rows(actions.astype(np.int64) * self.S + states)
 
     def _check_rows(self, rows: np.ndarray) -> None:
         """The labelled outcomes must rebuild the MDP's `rows`: they are what is moved."""
@@ -1015,6 +984,125 @@ class Analysis:
         actions = self.mdp.grounding.actions
         return Change(tuple(self.mdp.true_atoms(first)), actions[int(self.policy[first])].text,
                       actions[a].text, len(set(states.tolist())))
+
+
+def _outcome_table(catalogue: Catalogue, mdp: MDP, actions: np.ndarray, states: np.ndarray
+                   ) -> OutcomeTable:
+    """The `OutcomeTable` of the (action, state) pairs given (in row order), as
+    `_outcome_table_by_state` makes it, from the outcomes of each context (`Catalogue.
+    reads`) expanded over its pairs with numpy: for models of at most 62 variables, whose
+    states fit an int64.  An outcome whose successor leaves the state space (a zero-
+    probability branch) is left out."""
+    ints = np.int64
+    S = mdp.n_states
+    if not len(actions):
+        none, nothing = np.zeros(0, dtype=ints), np.zeros(0)
+        return OutcomeTable(none, none, none, none, none, nothing, none, none, nothing)
+    state_bits = np.array(mdp.states, dtype=ints)
+    reads = np.array([catalogue.reads(a) for a in range(mdp.n_actions)], dtype=ints)
+    key = np.stack([actions, state_bits[states] & reads[actions]], axis=1)
+    contexts, first, context_of = np.unique(key, axis=0, return_index=True,
+                                            return_inverse=True)
+    context_of = context_of.reshape(-1)
+    # Per context: its outcomes (templates), each with its masks, choices and gains.
+    n_out: list[int] = []
+    add: list[int] = []
+    delete: list[int] = []
+    ch_start: list[int] = []
+    ch_node: list[int] = []
+    ch_cat: list[int] = []
+    ch_val: list[float] = []
+    ch_count: list[int] = []
+    g_start: list[int] = []
+    g_num: list[int] = []
+    g_amt: list[float] = []
+    g_count: list[int] = []
+    values = catalogue.values
+    for c, p in enumerate(first):
+        found = catalogue.outcomes(int(contexts[c, 0]), mdp.states[int(states[p])])
+        n_out.append(len(found))
+        for o in found:
+            add.append(o.add)
+            delete.append(o.delete)
+            ch_start.append(len(ch_node))
+            ch_count.append(len(o.choices))
+            for node, category in o.choices:
+                ch_node.append(node)
+                ch_cat.append(category)
+                ch_val.append(values[node][category])
+            g_start.append(len(g_num))
+            g_count.append(len(o.gains))
+            for number, amount in o.gains:
+                g_num.append(number)
+                g_amt.append(amount)
+    counts = np.asarray(n_out, dtype=ints)
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(ints)
+    per_pair = counts[context_of]
+    pair = np.repeat(np.arange(len(actions), dtype=ints), per_pair)
+    local = np.arange(len(pair), dtype=ints) - np.repeat(np.cumsum(per_pair) - per_pair,
+                                                         per_pair)
+    template = starts[context_of][pair] + local
+    successor = (state_bits[states][pair] & ~np.asarray(delete, dtype=ints)[template]) \
+        | np.asarray(add, dtype=ints)[template]
+    order = np.argsort(state_bits, kind="stable")
+    place = np.minimum(np.searchsorted(state_bits[order], successor), max(S - 1, 0))
+    kept = (state_bits[order][place] == successor) if S else np.zeros(0, dtype=bool)
+    pair, template, target = pair[kept], template[kept], order[place][kept]
+    outcome = np.arange(len(pair), dtype=ints)
+
+    def spread(start: list[int], count: list[int]) -> tuple[np.ndarray, np.ndarray]:
+        """(outcome, entry) of each choice or gain of the kept outcomes, in order."""
+        n = np.asarray(count, dtype=ints)[template]
+        first_entry = np.asarray(start, dtype=ints)[template]
+        at = np.arange(int(n.sum()), dtype=ints) - np.repeat(np.cumsum(n) - n, n)
+        return np.repeat(outcome, n), np.repeat(first_entry, n) + at
+
+    c_out, c_entry = spread(ch_start, ch_count)
+    g_out, g_entry = spread(g_start, g_count)
+    rows = actions.astype(ints) * S + states.astype(ints)
+    return OutcomeTable(rows[pair], target.astype(ints), c_out,
+                        np.asarray(ch_node, dtype=ints)[c_entry],
+                        np.asarray(ch_cat, dtype=ints)[c_entry],
+                        np.asarray(ch_val, dtype=np.float64)[c_entry], g_out,
+                        np.asarray(g_num, dtype=ints)[g_entry],
+                        np.asarray(g_amt, dtype=np.float64)[g_entry])
+
+
+def _outcome_table_by_state(catalogue: Catalogue, mdp: MDP, actions: np.ndarray,
+                            states: np.ndarray) -> OutcomeTable:
+    """`_outcome_table`, one (action, state) pair at a time: for models of any size."""
+    row_of, target = [], []
+    c_out, c_node, c_cat, c_val = [], [], [], []
+    g_out, g_num, g_amt = [], [], []
+    values = catalogue.values
+    index = {s: i for i, s in enumerate(mdp.states)}
+    k = 0
+    for a, i in zip(actions.tolist(), states.tolist()):
+        row = a * mdp.n_states + i
+        state = mdp.states[i]
+        for o in catalogue.outcomes(a, state):
+            j = index.get(o.successor(state))
+            if j is None:
+                continue  # a zero-probability branch that leaves the state space
+            row_of.append(row)
+            target.append(j)
+            for node, category in o.choices:
+                c_out.append(k)
+                c_node.append(node)
+                c_cat.append(category)
+                c_val.append(values[node][category])
+            for number, amount in o.gains:
+                g_out.append(k)
+                g_num.append(number)
+                g_amt.append(amount)
+            k += 1
+    ints = np.int64
+    return OutcomeTable(
+        np.asarray(row_of, dtype=ints), np.asarray(target, dtype=ints),
+        np.asarray(c_out, dtype=ints), np.asarray(c_node, dtype=ints),
+        np.asarray(c_cat, dtype=ints), np.asarray(c_val, dtype=np.float64),
+        np.asarray(g_out, dtype=ints), np.asarray(g_num, dtype=ints),
+        np.asarray(g_amt, dtype=np.float64))
 
 
 def _rows_by(rows: np.ndarray, keys: np.ndarray) -> dict[int, list[int]]:

@@ -278,3 +278,42 @@ def test_every_printed_interval_says_how_the_other_numbers_are_held(
     kinds = {(line.split()[1], line.split("  ")[-1].strip()) for line in rows}
     assert kinds == {("probability", "siblings rescaled"), ("reward", "others fixed")}
 
+
+
+# A `when` makes an action's outcomes depend on the state; a branch into a state outside the
+# valid space (both of a group's values) is left out of the table.
+CONTEXTS = """\
+(define (domain ctx)
+  (:requirements :probabilistic-effects :conditional-effects :rewards :negative-preconditions)
+  (:predicates (a) (b) (c))
+  (:action go
+    :effect (and (when (a) (probabilistic 0.3 (b) 0.5 (c)))
+                 (when (not (a)) (probabilistic 0.6 (a)))
+                 (increase (reward) 1)))
+  (:action back
+    :precondition (b)
+    :effect (and (not (b)) (probabilistic 0.25 (not (a))) (increase (reward) 2))))
+(define (problem ctx-1) (:domain ctx) (:init))
+"""
+
+
+@pytest.mark.parametrize("model", [GOBOT, NAO, ROOT / "domains" / "aba_trial.ppddl", None],
+                         ids=["gobot", "nao", "aba", "contexts"])
+def test_the_outcome_table_by_context_equals_the_one_by_state(model: Path | None) -> None:
+    """The vectorized table (outcomes labelled per context, expanded with numpy) is the
+    state-by-state one, array for array, dtype for dtype."""
+    from dataclasses import fields
+
+    from bt_synth.model_numbers import Catalogue
+    from bt_synth.parametric import OutcomeTable, _outcome_table, _outcome_table_by_state
+    run = solved(model)[0] if model is not None else solved_text(CONTEXTS)[0]
+    actions, states = np.nonzero(run.mdp.selectable & ~run.mdp.terminal)
+    fast = _outcome_table(Catalogue(run.grounding), run.mdp, actions, states)
+    slow = _outcome_table_by_state(Catalogue(run.grounding), run.mdp, actions, states)
+    assert len(fast.row) > 0
+    for f in fields(OutcomeTable):
+        a, b = getattr(fast, f.name), getattr(slow, f.name)
+        assert a.dtype == b.dtype and np.array_equal(a, b), f.name
+    # and the table is not trivially the same: dropping one pair changes it
+    fewer = _outcome_table(Catalogue(run.grounding), run.mdp, actions[1:], states[1:])
+    assert len(fewer.row) < len(fast.row)
