@@ -206,16 +206,18 @@ def fit(grounding: Grounding, transitions: Iterable[Transition], prior: float = 
                 node for o in catalogue.outcomes(key[0], key[1]) for node, _ in o.choices)
     unknown = {kind: reader.counts.get(kind, 0) for kind in UNKNOWN}
     if any(unknown.values()) and not skip_unknown:
-        examples = [m for m in reader.mismatches if m.kind in UNKNOWN][:3]
-        raise LogError("the logs name what the model does not have: "
-                       + "; ".join(f"{m.where}: {m.detail}" for m in examples)
-                       + (f" (and {sum(unknown.values()) - len(examples)} more)"
-                          if sum(unknown.values()) > len(examples) else "")
+        first, *others = [m for m in reader.mismatches if m.kind in UNKNOWN][:3]
+        more = sum(unknown.values()) - 1 - len(others)
+        raise LogError(f"{first.where}: error: the logs name what the model does not have: "
+                       f"{first.detail}"
+                       + "".join(f"; {m.where}: {m.detail}" for m in others)
+                       + (f" (and {more} more)" if more else "")
                        + "; are they logs of this model?  --skip-unknown leaves those "
                          "transitions out, with a count")
     if not observed:
-        raise LogError(f"the model explains none of the {seen} transitions of the logs "
-                       "(btsynth fit writes nothing it could not fit): "
+        where = f"{reader.mismatches[0].where}: error: " if reader.mismatches else ""
+        raise LogError(f"{where}the model explains none of the {seen} transitions of the "
+                       "logs (btsynth fit writes nothing it could not fit): "
                        + (", ".join(f"{n} {k}" for k, n in sorted(reader.counts.items()))
                           or "no transition"))
     em = EM(catalogue, observed, prior)

@@ -258,7 +258,8 @@ def test_mismatches_are_counted_not_dropped() -> None:
         fit.Transition(exploit + ("(mood happy)",), "Press_P1",
                        exploit[:2] + ("(presses n1)",), "log:6"),
     ]
-    with pytest.raises(fit.LogError, match=r"log:3: \(jump\) is no ground action"):
+    with pytest.raises(fit.LogError, match=r"log:3: error: the logs name what the model does not "
+                       r"have: \(jump\) is no ground action"):
         fit.fit(run.grounding, transitions, 1.0, texts)
     result = fit.fit(run.grounding, transitions, 1.0, texts, skip_unknown=True)
     assert result.transitions == 6 and result.explained == 1

@@ -72,7 +72,8 @@ def test_an_unknown_atom_or_action_is_an_error(tmp_path: Path,
     assert cli.main(["fit", GOBOT, str(odd), "-o", str(out)]) == 1
     err = capsys.readouterr().err
     assert "the logs name what the model does not have" in err
-    assert "odd.jsonl:2: (dance) is no ground action of the model" in err
+    assert "odd.jsonl:2: error: the logs name what the model does not have: (dance) is no "\
+           "ground action of the model" in err
     assert "odd.jsonl:3: (infant-mood happy) is no atom of the model" in err
     assert "--skip-unknown" in err and not out.exists()
     assert cli.main(["fit", GOBOT, str(odd), "-o", str(out), "--skip-unknown"]) == 0
