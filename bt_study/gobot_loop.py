@@ -330,14 +330,7 @@ def contexts(model: Model) -> dict[int, list[str]]:
 def policy_of(tree: Tree, mdp: Any, solution: Any) -> dict[str, str | None]:
     """The action `tree` ticks in every state of `mdp`, by state (`SP·S`)."""
     found = diff.behaviour(tree, tree, mdp, solution)
-    return {_state(row): None if row["a"] is None else str(row["a"]) for row in found.states}
-
-
-def _state(row: Mapping[str, object]) -> str:
-    """The state of a `diff.behaviour` row, as `SP·S`."""
-    atoms = row["true_atoms"]
-    assert isinstance(atoms, list)
-    return short(str(a) for a in atoms)
+    return {short(row.true_atoms): row.a.action for row in found.states}
 
 
 def coverage(model: Model, trees: Mapping[str, Tree]) -> Coverage:
@@ -735,19 +728,10 @@ def refit_tree(model: Model, written: Model, under: Model) -> RefitTree:
     own = diff.behaviour(written.tree, model.tree, mdp, solution)
     emdp, esolution = under.run.mdp, under.run.solution
     other = diff.behaviour(written.tree, model.tree, emdp, esolution)
-    states = tuple(StateAction(_state(r), _action(r["a"]), _action(r["b"]),
-                               bool(r["a_optimal"]), _loss(r["a_loss"])) for r in own.states)
+    states = tuple(StateAction(short(r.true_atoms), r.a.action, r.b.action, r.a.optimal,
+                               r.a.loss) for r in own.states)
     return RefitTree(model.nodes, model.tree.counts(), distance, states, _values(own),
                      _values(other))
-
-
-def _action(x: object) -> str | None:
-    return None if x is None else str(x)
-
-
-def _loss(x: object) -> float | None:
-    assert x is None or isinstance(x, float)  # `diff.behaviour`'s loss: a float or None
-    return x
 
 
 def _values(b: diff.Behaviour) -> Values:

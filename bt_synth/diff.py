@@ -181,9 +181,43 @@ class _Postorder:
 # ---------------------------------------------------------------- behaviour
 
 
+@dataclass(frozen=True)
+class Choice:
+    """What one tree does in one state: the action it ticks (None: none), whether the
+    model allows it there and whether it is optimal (doing nothing is, where the task is
+    over), and what it loses against the optimum (None where nothing is lost or it is not
+    available)."""
+
+    action: str | None
+    available: bool
+    optimal: bool
+    loss: float | None
+
+    def as_json(self, side: str) -> dict[str, object]:
+        return {side: self.action, f"{side}_available": self.available,
+                f"{side}_optimal": self.optimal, f"{side}_loss": self.loss}
+
+
+@dataclass(frozen=True)
+class StateBehaviour:
+    """One state of `Behaviour`: its true atoms, whether the task is over there, what tree
+    A and tree B do, and the model's optimal actions."""
+
+    true_atoms: tuple[str, ...]
+    over: bool
+    a: Choice
+    b: Choice
+    optimal_actions: tuple[str, ...]
+
+    def as_json(self) -> dict[str, object]:
+        return {"true_atoms": list(self.true_atoms), "over": self.over,
+                **self.a.as_json("a"), **self.b.as_json("b"),
+                "optimal_actions": list(self.optimal_actions)}
+
+
 @dataclass
 class Behaviour:
-    states: list[dict[str, object]] = field(default_factory=list)
+    states: list[StateBehaviour] = field(default_factory=list)
     value_a: float = 0.0
     value_b: float = 0.0
     value_optimal: float = 0.0
@@ -194,7 +228,7 @@ class Behaviour:
 
     def as_json(self) -> dict[str, object]:
         """The `behaviour` part of `btsynth diff --json`."""
-        return {"states": self.states, "value_a": self.value_a, "value_b": self.value_b,
+        return {"states": [s.as_json() for s in self.states], "value_a": self.value_a, "value_b": self.value_b,
                 "value_optimal": self.value_optimal, "percent_a": self.percent_a,
                 "percent_b": self.percent_b, "initial_value_a": self.initial_a,
                 "initial_value_b": self.initial_b,
@@ -298,20 +332,20 @@ def behaviour(a: Tree, b: Tree, mdp: MDP, solution: Solution) -> Behaviour:
     best = solution.q.max(axis=0, initial=-np.inf) if mdp.n_actions else np.zeros(0)
     over = solution.policy < 0
     for s in range(mdp.n_states):
-        row: dict[str, object] = {"true_atoms": mdp.true_atoms(s), "over": bool(over[s])}
-        for name, (_, picked) in zip("ab", policies, strict=True):
+        choices = []
+        for _, picked in policies:
             chosen = picked[s]
             index = actions.get(chosen) if chosen is not None else None
-            row[name] = chosen
-            row[f"{name}_available"] = bool(index is not None and mdp.available[index, s])
-            row[f"{name}_optimal"] = bool(index is not None and index in solution.optimal[s]) \
-                or bool(over[s] and chosen is None)
+            available = bool(index is not None and mdp.available[index, s])
             loss = None
-            if not over[s] and index is not None and mdp.available[index, s]:
+            if not over[s] and index is not None and available:
                 loss = float(best[s] - solution.q[index, s])
-            row[f"{name}_loss"] = loss
-        row["optimal_actions"] = [g.actions[x].text for x in solution.optimal[s]]
-        result.states.append(row)
+            choices.append(Choice(chosen, available,
+                                  bool(index is not None and index in solution.optimal[s])
+                                  or bool(over[s] and chosen is None), loss))
+        result.states.append(StateBehaviour(
+            tuple(mdp.true_atoms(s)), bool(over[s]), choices[0], choices[1],
+            tuple(g.actions[x].text for x in solution.optimal[s])))
     result.value_a = float(values[0].mean()) if mdp.n_states else 0.0
     result.value_b = float(values[1].mean()) if mdp.n_states else 0.0
     result.value_optimal = float(solution.optimal_values.mean()) if mdp.n_states else 0.0

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 from bt_synth.pipeline import Compiled, RobustCompiled, Run, assumption
 
 if TYPE_CHECKING:
-    from bt_synth.diff import Behaviour, Edit
+    from bt_synth.diff import Behaviour, Choice, Edit
     from bt_synth.mdp import MDP
     from bt_synth.solve import Solution
 
@@ -175,29 +175,27 @@ def behaviour(found: Behaviour, mdp: MDP, only_differences: bool = False) -> str
     rows = [("state", "A", "B", "", "A loss", "B loss")]
     shown = 0
     for row in found.states:
-        def show(side: str) -> str:
-            action = row[side]
-            if action is None:
+        def show(choice: Choice) -> str:
+            if choice.action is None:
                 return "(none)"
-            if row["over"]:
-                return f"{action} (acts where the task is over)"
-            mark = "" if row[f"{side}_optimal"] else \
-                (" (not available)" if not row[f"{side}_available"] else " (not optimal)")
-            return f"{action}{mark}"
+            if row.over:
+                return f"{choice.action} (acts where the task is over)"
+            mark = "" if choice.optimal else \
+                (" (not available)" if not choice.available else " (not optimal)")
+            return f"{choice.action}{mark}"
 
-        def loss(side: str) -> str:
-            value = row[f"{side}_loss"]
-            return "–" if value is None else f"{value:.4g}"
+        def loss(choice: Choice) -> str:
+            return "–" if choice.loss is None else f"{choice.loss:.4g}"
 
-        same = row["a"] == row["b"]
+        same = row.a.action == row.b.action
         if only_differences and same:
             continue
         shown += 1
-        state = " ".join(row["true_atoms"]) or "(nothing true)"  # type: ignore[arg-type]
-        if row["over"]:
+        state = " ".join(row.true_atoms) or "(nothing true)"
+        if row.over:
             state += " [over]"
-        rows.append((state, show("a"), show("b"), "=" if same else "≠", loss("a"),
-                     loss("b")))
+        rows.append((state, show(row.a), show(row.b), "=" if same else "≠", loss(row.a),
+                     loss(row.b)))
     widths = [max(len(r[k]) for r in rows) for k in range(6)]
     lines.append("")
     if shown:
