@@ -36,7 +36,6 @@ therapists of other styles, whose trees are learned from their demonstrations.
 
 from __future__ import annotations
 
-import math
 import re
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
@@ -49,6 +48,20 @@ from bt_runtime.mocks.aba import CORRECT, PRAISE, SD, START, World, behaviour_la
 from bt_runtime.mocks.table import TableWorld
 from bt_runtime.spec import Tree
 from bt_runtime.world import simulate
+from bt_study.aba_results import (
+    ArmResult,
+    BehaviourScore,
+    ChildBranch,
+    ChildErrors,
+    ChildNode,
+    Confusion,
+    FitCounts,
+    RefitTree,
+    Scores,
+    Settings,
+    StyleResult,
+    TableIRow,
+)
 from bt_study.errors import StudyError
 from bt_study.models import Compiler, Model
 from bt_synth.fit import Fit, Transition
@@ -191,33 +204,30 @@ def label(behaviour: str) -> str:
     return "none" if behaviour == NONE else behaviour_label(behaviour)
 
 
-def scores(predicted: Sequence[str], actual: Sequence[str]) -> dict[str, Any]:
+def scores(predicted: Sequence[str], actual: Sequence[str]) -> Scores:
     """Accuracy, per behaviour (its held-out count, recall and precision) and the confusion
     matrix as Table II (rows predicted, columns actual; a `none` row if the tree stopped)."""
-    labels = list(LABELS) + (["none"] if NONE in predicted else [])
+    labels = LABELS + (("none",) if NONE in predicted else ())
     index = {name: i for i, name in enumerate(labels)}
     matrix = np.zeros((len(labels), len(LABELS)), dtype=int)
     for p, a in zip(predicted, actual):
         matrix[index[label(p)], index[label(a)]] += 1
     right = sum(p == a for p, a in zip(predicted, actual))
-    per: dict[str, Any] = {}
+    per = {}
     for i, name in enumerate(LABELS):
         held = int(matrix[:, i].sum())
         chosen = int(matrix[i].sum()) if i < len(labels) else 0
         hit = int(matrix[i, i])
-        per[name] = {"held_out": held, "correct": hit,
-                     "recall": hit / held if held else None,
-                     "precision": hit / chosen if chosen else None}
-    return {"accuracy": right / len(actual) if actual else None, "correct": right,
-            "tuples": len(actual), "per_behaviour": per,
-            "confusion": {"rows": labels, "columns": list(LABELS),
-                          "matrix": matrix.tolist()}}
+        per[name] = BehaviourScore(held, hit, hit / held if held else None,
+                                   hit / chosen if chosen else None)
+    return Scores(right / len(actual) if actual else None, right, len(actual), per,
+                  Confusion(labels, LABELS, tuple(tuple(r) for r in matrix.tolist())))
 
 
 # ---------------------------------------------------------------- the child, fitted and true
 
 
-def truths(result: Fit, text: str, world: World) -> list[dict[str, Any]]:
+def truths(result: Fit, text: str, world: World) -> list[ChildNode]:
     """Each fitted child-response node beside the simulated child's numbers: which node it
     is (after the SD or a prompt, for which target), per branch the estimate, its interval
     and the truth.  Nodes whose context is not recognized (another model) are left out."""
@@ -248,39 +258,31 @@ def truths(result: Fit, text: str, world: World) -> list[dict[str, Any]]:
             response = re.sub(r"[()]", " ", print_effect(effect)).split()[-1]
             if response not in truth:
                 continue
-            branches.append({"response": response, "written": c.number.written,
-                             "estimate": c.estimate, "low": _defined(c.low),
-                             "high": _defined(c.high),
-                             "truth": truth[response], "count": c.count})
-        rows.append({"behaviour": kind, "target": target, "observations": n.observations,
-                     "line": n.node.span.line, "branches": branches})
+            branches.append(ChildBranch(response, c.number.written, estimate=c.estimate,
+                                        low=c.low, high=c.high, truth=truth[response],
+                                        count=c.count))
+        rows.append(ChildNode(kind, target, n.observations, n.node.span.line,
+                              tuple(branches)))
     return rows
 
 
-def _defined(value: float) -> float | None:
-    """A fit's interval end, None where the fit has none (NaN: `bt_synth.fit`), as JSON
-    writes "undefined" (`btsynth.precision` refuses NaN)."""
-    return None if math.isnan(value) else value
-
-
-def errors(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+def errors(rows: Sequence[ChildNode]) -> ChildErrors:
     """Mean absolute error of the fitted child numbers against the truth, and how often the
     95 % intervals hold the truth (over branches of nodes with data)."""
-    branches = [b for r in rows if r["observations"] > 0 for b in r["branches"]]
-    written = [b for r in rows for b in r["branches"]]
+    branches = [b for r in rows if r.observations > 0 for b in r.branches]
+    written = _mae_written([b for r in rows for b in r.branches])
     if not branches:
-        return {"branches": 0, "mae": None, "coverage": None,
-                "mae_written": _mae(written, "written")}
-    return {"branches": len(branches),
-            "mae": float(np.mean([abs(b["estimate"] - b["truth"]) for b in branches])),
-            "coverage": float(np.mean([b["low"] <= b["truth"] <= b["high"] for b in branches])),
-            "mae_written": _mae(written, "written")}
+        return ChildErrors(0, None, None, written)
+    return ChildErrors(len(branches),
+                       float(np.mean([abs(b.estimate - b.truth) for b in branches])),
+                       float(np.mean([b.low <= b.truth <= b.high for b in branches])),
+                       written)
 
 
-def _mae(branches: Sequence[Mapping[str, Any]], key: str) -> float | None:
+def _mae_written(branches: Sequence[ChildBranch]) -> float | None:
     if not branches:
         return None
-    return float(np.mean([abs(float(_fraction(b[key])) - b["truth"]) for b in branches]))
+    return float(np.mean([abs(float(_fraction(b.written)) - b.truth) for b in branches]))
 
 
 def _fraction(text: str) -> float:
@@ -301,20 +303,18 @@ class Arm:
     fit: Fit
     model: Model
     predicted: Mapping[str, Sequence[str]]
-    child: tuple[dict[str, Any], ...]
+    child: tuple[ChildNode, ...]
 
-    def as_json(self) -> dict[str, Any]:
+    def result(self) -> ArmResult:
+        """What the run found: sizes, the refit tree, the scores, the fitted child."""
         actual = [s.behaviour for s in self.test]
-        return {
-            "sessions": self.sessions, "train": len(self.training), "test": len(self.test),
-            "refit_tree": {"reused_written_tree": self.model.reused,
-                           "nodes": self.model.tree.counts()["total"],
-                           "searched": not self.model.reused},
-            "scores": {name: scores(self.predicted[name], actual) for name in PREDICTORS},
-            "child": errors(self.child),
-            "fit": {"transitions": self.fit.transitions, "explained": self.fit.explained,
-                    "mismatches": dict(self.fit.mismatch_counts)},
-        }
+        return ArmResult(
+            self.sessions, train=len(self.training), test=len(self.test),
+            refit_tree=RefitTree(self.model.reused, self.model.tree.counts()["total"]),
+            scores={name: scores(self.predicted[name], actual) for name in PREDICTORS},
+            child=errors(self.child),
+            fit=FitCounts(self.fit.transitions, self.fit.explained, self.fit.mismatch_counts),
+            child_nodes=self.child)
 
 
 def arm(compiler: Compiler, world: World, count: int, rng: np.random.Generator,
@@ -329,19 +329,18 @@ def arm(compiler: Compiler, world: World, count: int, rng: np.random.Generator,
                tuple(truths(result, compiler.text, world)))
 
 
-def table_i(tree: Tree) -> list[dict[str, Any]]:
+def table_i(tree: Tree) -> list[TableIRow]:
     """Table I's six tuples and what the tree does in each state they describe (every
     trial and prompt count where the trial can go on)."""
     rows = []
     for number, (last, said, target, expected) in enumerate(TABLE_I, start=1):
         states = list(table_i_states(last, said, target))
         chosen = Counter(tree_choices(tree, states))
-        rows.append({"sample": number, "last": behaviour_label(last),
-                     "child": f"{said.capitalize()}!" if said else ".....",
-                     "target": target, "expected": behaviour_label(expected),
-                     "tree": {label(b): n for b, n in sorted(chosen.items())},
-                     "states": len(states),
-                     "reproduced": set(chosen) == {expected}})
+        rows.append(TableIRow(number, last=behaviour_label(last),
+                              child=f"{said.capitalize()}!" if said else ".....",
+                              target=target, expected=behaviour_label(expected),
+                              tree={label(b): n for b, n in sorted(chosen.items())},
+                              states=len(states), reproduced=set(chosen) == {expected}))
     return rows
 
 
@@ -365,9 +364,9 @@ class Study:
 
     main: Arm
     sweep: tuple[Arm, ...]
-    table_i: tuple[dict[str, Any], ...]
+    table_i: tuple[TableIRow, ...]
     written: Model
-    settings: dict[str, Any]
+    settings: Settings
 
 
 def run_study(compiler: Compiler, world: World, *, sessions_count: int, seed: int,
@@ -380,24 +379,45 @@ def run_study(compiler: Compiler, world: World, *, sessions_count: int, seed: in
     written = compiler.written()
     main = arm(compiler, world, sessions_count, rng, keep, prior)
     points = tuple(arm(compiler, world, n, rng, None, prior) for n in sweep)
-    settings = {"sessions": sessions_count, "seed": seed, "keep": keep,
-                "sweep": list(sweep), "prior": prior,
-                "discount": compiler.options.discount, "orders": compiler.options.orders}
+    settings = Settings(sessions_count, seed, keep, tuple(sweep), prior,
+                        compiler.options.discount, compiler.options.orders)
     return Study(main, points, tuple(table_i(written.tree)), written, settings)
 
 
+@dataclass(frozen=True, slots=True)
+class Results:
+    """Everything the study found; `as_json` is results.json."""
+
+    settings: Settings
+    domain: str
+    world: World
+    written_nodes: int
+    table_i: tuple[TableIRow, ...]
+    main: ArmResult
+    sweep: tuple[ArmResult, ...]
+    styles: tuple[StyleResult, ...]
+
+    def as_json(self) -> dict[str, Any]:
+        return {
+            "study": {**self.settings.as_json(), "domain": self.domain,
+                      "world": self.world.as_json()},
+            "paper": {"accuracy": PAPER_ACCURACY, "tuples": PAPER_TUPLES,
+                      "train": PAPER_TRAIN, "sessions": PAPER_SESSIONS,
+                      "labels": list(LABELS), "confusion": [list(r) for r in PAPER_CONFUSION]},
+            "written_tree": {"nodes": self.written_nodes},
+            "table_i": [r.as_json() for r in self.table_i],
+            "main": {**self.main.as_json(),
+                     "child_nodes": [n.as_json() for n in self.main.child_nodes]},
+            "sweep": [a.as_json() for a in self.sweep],
+            "styles": [s.as_json() for s in self.styles],
+        }
+
+
 def results(study: Study, world: World, domain: str,
-            styles: Sequence[Mapping[str, Any]] = ()) -> dict[str, Any]:
-    """The study as JSON data (results.json); `styles` are the therapists' styles
-    (`bt_study.aba_styles`), as JSON."""
-    return {
-        "study": dict(study.settings, domain=domain, world=world.as_json()),
-        "paper": {"accuracy": PAPER_ACCURACY, "tuples": PAPER_TUPLES, "train": PAPER_TRAIN,
-                  "sessions": PAPER_SESSIONS, "labels": list(LABELS),
-                  "confusion": [list(r) for r in PAPER_CONFUSION]},
-        "written_tree": {"nodes": study.written.tree.counts()["total"]},
-        "table_i": list(study.table_i),
-        "main": dict(study.main.as_json(), child_nodes=list(study.main.child)),
-        "sweep": [a.as_json() for a in study.sweep],
-        "styles": list(styles),
-    }
+            styles: Sequence[StyleResult] = ()) -> Results:
+    """The study's results (`as_json` is results.json); `styles` are the therapists' styles
+    (`bt_study.aba_styles`)."""
+    return Results(study.settings, domain, world,
+                   written_nodes=study.written.tree.counts()["total"], table_i=study.table_i,
+                   main=study.main.result(), sweep=tuple(a.result() for a in study.sweep),
+                   styles=tuple(styles))

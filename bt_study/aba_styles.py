@@ -35,9 +35,9 @@ import numpy as np
 
 from bt_runtime.mocks.aba import Style, World, sessions
 from bt_study.aba import NONE, behaviour_of_action, scores
+from bt_study.aba_results import Spread, StyleResult, StyleRunResult
 from bt_study.errors import StudyError
 from bt_study.models import Compiler
-from bt_synth.options import LEARN_ORDERS
 from bt_synth.learn import (
     NOTHING,
     AgainstModel,
@@ -52,6 +52,7 @@ from bt_synth.learn import (
     tally,
     task_states,
 )
+from bt_synth.options import LEARN_ORDERS
 
 SEEDS = 10
 SESSIONS = 8  # §III.C: eight sessions of nine trials
@@ -82,9 +83,22 @@ class Run:
                  if seen is None or s == seen]
         return sum(p == a for p, a in pairs) / len(pairs) if pairs else None
 
+    def result(self) -> StyleRunResult:
+        """What the run found: held-out agreement, tree sizes, the tree against the model."""
+        folds = self.evaluation.folds
+        return StyleRunResult(
+            self.demonstrations, held_out=self.evaluation.tested,
+            held_out_unseen_states=sum(sum(1 for s in f.seen if not s) for f in folds),
+            accuracy={n: self.accuracy(n) for n in PREDICTORS},
+            accuracy_unseen_states={n: self.accuracy(n, False) for n in PREDICTORS},
+            fold_nodes=tuple(f.nodes for f in folds), nodes=self.nodes,
+            against_model=self.against)
+
 
 @dataclass(frozen=True)
-class StyleResult:
+class StyleRuns:
+    """One style's runs, and the vocabulary their actions are numbered in."""
+
     style: Style
     runs: tuple[Run, ...]
     vocabulary: Vocabulary
@@ -106,39 +120,13 @@ class StyleResult:
         return NONE if action == NOTHING else \
             behaviour_of_action(self.vocabulary.actions[action])
 
-    def as_json(self) -> dict[str, Any]:
-        per_run: list[dict[str, Any]] = [{
-            "demonstrations": r.demonstrations, "held_out": r.evaluation.tested,
-            "held_out_unseen_states": sum(sum(1 for s in f.seen if not s)
-                                          for f in r.evaluation.folds),
-            "accuracy": {n: r.accuracy(n) for n in PREDICTORS},
-            "accuracy_unseen_states": {n: r.accuracy(n, False) for n in PREDICTORS},
-            "fold_nodes": [f.nodes for f in r.evaluation.folds],
-            "nodes": r.nodes,
-            "against_model": {"not_optimal": r.against.not_optimal,
-                              "not_available": r.against.not_available,
-                              "acting": r.against.acting,
-                              "acts_where_over": r.against.acts_where_over,
-                              "demonstrated_not_optimal": r.against.demonstrated_not_optimal,
-                              "demonstrated": r.against.demonstrated,
-                              "percent_of_optimal": r.against.percent},
-        } for r in self.runs]
-        summary = {}
-        for n in PREDICTORS:
-            values = [x["accuracy"][n] for x in per_run if x["accuracy"][n] is not None]
-            summary[n] = {"mean": float(np.mean(values)) if values else None,
-                          "min": min(values) if values else None,
-                          "max": max(values) if values else None}
-        confusion = {}
-        for n in ("learned_tree", "model_tree"):
-            predicted, actual = self.behaviours(n)
-            confusion[n] = scores(predicted, actual)
-        return {"style": self.style.name, "summary": self.style.summary,
-                "parameters": self.style.as_json(), "sessions": self.sessions,
-                "folds": self.folds, "runs": len(self.runs), "accuracy": summary,
-                "nodes": [r.nodes for r in self.runs],
-                "percent_of_optimal": [r.against.percent for r in self.runs],
-                "per_run": per_run, "tables": confusion}
+    def result(self) -> StyleResult:
+        """The style's runs, each predictor's agreement over them, Table II of each tree."""
+        runs = tuple(r.result() for r in self.runs)
+        accuracy = {n: Spread.of([v for v in (r.accuracy[n] for r in runs) if v is not None])
+                    for n in PREDICTORS}
+        tables = {n: scores(*self.behaviours(n)) for n in ("learned_tree", "model_tree")}
+        return StyleResult(self.style, self.sessions, self.folds, runs, accuracy, tables)
 
 
 def demonstrations(records: Sequence[Mapping[str, Any]]) -> list[Demonstration]:
@@ -150,7 +138,7 @@ def demonstrations(records: Sequence[Mapping[str, Any]]) -> list[Demonstration]:
 
 def run_styles(compiler: Compiler, world: World, names: Sequence[str], *, seed: int,
                seeds: int = SEEDS, sessions_count: int = SESSIONS, folds: int = FOLDS,
-               budget: int | None = None) -> tuple[StyleResult, ...]:
+               budget: int | None = None) -> tuple[StyleRuns, ...]:
     """Every style of `names`, `seeds` runs each (see the module docstring)."""
     written = compiler.written()
     solved = written.run
@@ -178,7 +166,7 @@ def run_styles(compiler: Compiler, world: World, names: Sequence[str], *, seed: 
                           budget=work)
             runs.append(Run(len(demos), evaluation, tuple(model), whole.nodes,
                             against_model(whole, solved.mdp, solved.solution)))
-        results.append(StyleResult(style, tuple(runs), vocabulary, sessions_count, folds))
+        results.append(StyleRuns(style, tuple(runs), vocabulary, sessions_count, folds))
     return tuple(results)
 
 

@@ -33,7 +33,6 @@ from btsynth.cli.progress import Meter
 from btsynth.cli.studies import check_out, session_counts, write_study
 from btsynth.cli.worlds import bundled, shown
 from btsynth.errors import BtsynthError
-from btsynth.precision import json_text
 
 MODEL = "aba_trial.ppddl"
 SWEEP = "8,16,32,64,128,256,512"
@@ -75,12 +74,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def study(args: argparse.Namespace) -> int:
     """Run the study, write its files, and print the accuracies."""
     from bt_runtime.mocks.aba import load_world
-    from bt_runtime.spec import to_xml
     from bt_study.aba import results, run_study
-    from bt_study.aba_report import figure, report
+    from bt_study.aba_report import files, percent
     from bt_study.aba_styles import run_styles
     from bt_study.models import Compiler
-    from bt_synth import fit as fitting
     from ppddl.errors import PPDDLError
 
     sweep = session_counts(args.sweep, "--sweep", "8,32,128", "a run")
@@ -114,35 +111,24 @@ def study(args: argparse.Namespace) -> int:
         raise BtsynthError(str(error)) from None
     finally:
         meter.done()
-    data = results(done, world, path, [st.as_json() for st in learned])
-    pictures = figure(data)
+    found = results(done, world, path, [st.result() for st in learned])
+    write_study(out, files(done, found, text))
     main = done.main
-    rows = {name: "".join(json_text(s.as_json(), indent=None) + "\n" for s in found)
-            for name, found in (("train.jsonl", main.training), ("test.jsonl", main.test))}
-    write_study(out, {"results.json": (json_text(data) + "\n").encode("utf-8"),
-                      "aba.svg": pictures.svg, "aba.png": pictures.png,
-                      "report.md": report(data).encode("utf-8"),
-                      **{name: text.encode("utf-8") for name, text in rows.items()},
-                      "fitted.ppddl": fitting.rewrite(text, path, main.fit).encode("utf-8"),
-                      "tree.xml": to_xml(main.model.tree).encode("utf-8")})
-    scores = data["main"]["scores"]
     print(f"{main.sessions} sessions, {len(main.training)} training and {len(main.test)} "
           "held-out tuples: " + ", ".join(
-              f"{name} {100 * s['accuracy']:.1f} %" for name, s in scores.items()
-              if s["accuracy"] is not None) + " (the paper's DNN: 43.48 %)")
-    reproduced = sum(r["reproduced"] for r in data["table_i"])
+              f"{name} {percent(s.accuracy)}" for name, s in found.main.scores.items()
+              if s.accuracy is not None) + " (the paper's DNN: 43.48 %)")
+    reproduced = sum(r.reproduced for r in found.table_i)
     print(f"Table I: {reproduced} of 6 tuples reproduced by the written model's tree")
-    for point in data["sweep"]:
-        child = point["child"]
-        mae = "–" if child["mae"] is None else f"{child['mae']:.3f}"
-        print(f"{point['sessions']:>5} sessions: tree "
-              f"{100 * point['scores']['tree']['accuracy']:.1f} %, fitted child "
-              f"MAE {mae}")
-    for st in data["styles"]:
-        acc = st["accuracy"]
-        print(f"style {st['style']}: held out, learned tree "
-              f"{100 * acc['learned_tree']['mean']:.1f} %, model's tree "
-              f"{100 * acc['model_tree']['mean']:.1f} % (mean of {st['runs']} runs)")
+    for point in found.sweep:
+        mae = "–" if point.child.mae is None else f"{point.child.mae:.3f}"
+        print(f"{point.sessions:>5} sessions: tree "
+              f"{percent(point.scores['tree'].accuracy)}, fitted child MAE {mae}")
+    for st in found.styles:
+        acc = st.accuracy
+        print(f"style {st.style.name}: held out, learned tree "
+              f"{percent(acc['learned_tree'].mean)}, model's tree "
+              f"{percent(acc['model_tree'].mean)} (mean of {len(st.runs)} runs)")
     print(f"wrote {out}/results.json, aba.svg, aba.png, report.md, train.jsonl, test.jsonl, "
           "fitted.ppddl, tree.xml")
     return 0

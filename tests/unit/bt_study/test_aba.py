@@ -43,10 +43,10 @@ def quick() -> Compiler:
 
 def test_the_compiled_tree_reproduces_table_i(quick: Compiler) -> None:
     rows = table_i(quick.written().tree)
-    assert [r["reproduced"] for r in rows] == [True] * 6
-    assert [r["expected"] for r in rows] == ["Sad", "Social Praise", "SD", "Social Praise",
-                                             "SD", "Angry"]
-    assert all(r["states"] >= 9 for r in rows)
+    assert [r.reproduced for r in rows] == [True] * 6
+    assert [r.expected for r in rows] == ["Sad", "Social Praise", "SD", "Social Praise",
+                                          "SD", "Angry"]
+    assert all(r.states >= 9 for r in rows)
 
 
 def test_table_i_is_a_test_that_can_fail(quick: Compiler) -> None:
@@ -63,7 +63,7 @@ def test_table_i_is_a_test_that_can_fail(quick: Compiler) -> None:
 @pytest.mark.slow
 def test_the_searched_tree_reproduces_table_i() -> None:
     compiler = Compiler(DOMAIN.read_text(encoding="utf-8"), PATH, Options(discount=1.0))
-    assert all(r["reproduced"] for r in table_i(compiler.written().tree))
+    assert all(r.reproduced for r in table_i(compiler.written().tree))
 
 
 def test_the_demonstrations_are_what_fit_reads(quick: Compiler) -> None:
@@ -91,21 +91,21 @@ def test_the_confusion_matrix_sums_to_the_held_out_counts(quick: Compiler) -> No
     actual = [s.behaviour for s in main.test]
     for name, predicted in main.predicted.items():
         s = scores(predicted, actual)
-        matrix = np.array(s["confusion"]["matrix"])
-        assert matrix.sum() == 25 == s["tuples"]
+        matrix = np.array(s.confusion.matrix)
+        assert matrix.sum() == 25 == s.tuples
         for j, column in enumerate(LABELS):
-            assert matrix[:, j].sum() == s["per_behaviour"][column]["held_out"]
-        assert np.trace(matrix) == s["correct"]
+            assert matrix[:, j].sum() == s.per_behaviour[column].held_out
+        assert np.trace(matrix) == s.correct
     assert sum(sum(r) for r in PAPER_CONFUSION) == 22  # the paper's Table II as printed
 
 
 def test_scores_count_rows_as_predicted_and_columns_as_actual() -> None:
     s = scores(["sd", "sd", "praise"], ["sd", "praise", "praise"])
-    matrix = s["confusion"]["matrix"]
+    matrix = s.confusion.matrix
     sd, praise = LABELS.index("SD"), LABELS.index("Social Praise")
     assert matrix[sd][sd] == 1 and matrix[sd][praise] == 1 and matrix[praise][praise] == 1
-    assert s["accuracy"] == pytest.approx(2 / 3)
-    assert s["per_behaviour"]["Social Praise"]["recall"] == 0.5
+    assert s.accuracy == pytest.approx(2 / 3)
+    assert s.per_behaviour["Social Praise"].recall == 0.5
 
 
 def test_same_seed_same_bytes(quick: Compiler) -> None:
@@ -113,7 +113,7 @@ def test_same_seed_same_bytes(quick: Compiler) -> None:
 
     def once(seed: int) -> str:
         done = run_study(quick, world, sessions_count=2, seed=seed, keep=None, sweep=[2, 3])
-        return json.dumps(study_results(done, world, PATH))
+        return json.dumps(study_results(done, world, PATH).as_json())
 
     first = once(7)
     assert first == once(7)
@@ -156,12 +156,12 @@ def test_fit_recovers_the_simulated_child(quick: Compiler) -> None:
     world = load_world()
     big = arm(quick, world, 600, np.random.default_rng(2), None, 1.0)
     found = errors(big.child)
-    assert found["branches"] == 39
-    assert found["mae"] < 0.02
-    assert found["coverage"] >= 0.85
+    assert found.branches == 39
+    assert found.mae is not None and found.mae < 0.02
+    assert found.coverage is not None and found.coverage >= 0.85
     for row in big.child:
-        for b in row["branches"]:
-            width = b["high"] - b["low"]
-            assert abs(b["estimate"] - b["truth"]) < 1.5 * width, (row, b)
+        for b in row.branches:
+            width = b.high - b.low
+            assert abs(b.estimate - b.truth) < 1.5 * width, (row, b)
     small = errors(arm(quick, world, 8, np.random.default_rng(3), None, 1.0).child)
-    assert small["mae"] > found["mae"]
+    assert small.mae is not None and small.mae > found.mae
