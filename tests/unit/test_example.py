@@ -44,11 +44,11 @@ def expand(command: list[str], folder: Path) -> list[str]:
 
 def test_the_world_is_small_and_imports_only_the_protocol() -> None:
     text = WORLD.read_text(encoding="utf-8")
-    assert len(text.splitlines()) <= 115
+    assert len(text.splitlines()) <= 100
     project = re.findall(r"^from (\w+(?:\.\w+)*) import|^import (\w+)", text, re.M)
     modules = {a or b for a, b in project}
-    assert modules <= {"__future__", "math", "collections.abc", "functools", "numpy",
-                       "bt_runtime.world"}
+    assert modules <= {"__future__", "math", "collections.abc", "functools", "pathlib",
+                       "numpy", "bt_runtime.world"}
 
 
 def test_the_readme_sequence_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,

@@ -1,10 +1,9 @@
 """A turn-taking game as a btsynth world: a robot and a child roll a ball to each other.
 
-Written against the documented protocol alone (`bt_runtime.world`, DESIGN.md §9).  While it
-attends, the child takes its turn after a while (sooner for 3 s after a prompt); its
-attention drifts and comes back by itself or after a call or a praise.  The robot senses
-whose turn it is, the child's attention, and whether the child has just played; the child
-knows nothing of the tree.
+Written against the documented protocol alone (`bt_runtime.world`, DESIGN.md §9).  The
+robot senses whose turn it is, the child's attention, and whether the child has just
+played; the child knows nothing of the tree.  The parameters, each with what it means,
+are world.toml beside this file (a `--world FILE` is merged over them).
 """
 
 from __future__ import annotations
@@ -12,6 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from functools import partial
+from pathlib import Path
 
 import numpy as np
 
@@ -21,18 +21,7 @@ TURN, PROMPT, CALL, PRAISE = "(take-turn)", "(prompt)", "(call-back)", "(praise)
 
 
 class TurnTaking(World):
-    defaults = """
-# Every number is a choice of this example: no study measured them.  Seconds.
-[robot]
-durations = [2.0, 1.5, 1.5, 1.0]  # take-turn, prompt, call-back, praise
-[population]  # each child's traits, uniform in [low, high]
-turn_s = [2.0, 8.0]         # mean time to take its turn while attending
-prompt_gain = [1.0, 4.0]    # how much faster, in the 3 s after a prompt
-drift_s = [10.0, 40.0]      # mean time until its attention drifts
-return_s = [5.0, 20.0]      # mean time until it comes back by itself
-call_chance = [0.4, 0.9]    # a call brings it back
-praise_chance = [0.3, 0.8]  # a praise brings it back
-"""
+    defaults = (Path(__file__).parent / "world.toml").read_text(encoding="utf-8")
 
     @classmethod
     def draw_person(cls, parameters: Parameters, rng: np.random.Generator) -> dict[str, float]:
@@ -52,11 +41,9 @@ praise_chance = [0.3, 0.8]  # a praise brings it back
 
     def registration(self) -> Registration:
         r = Registration()
-        r.condition("(turn robot)", lambda leaf: self.turn == "robot")
-        r.condition("(turn child)", lambda leaf: self.turn == "child")
-        r.condition("(attention on-task)", lambda leaf: self.attending)
-        r.condition("(attention off-task)", lambda leaf: not self.attending)
-        r.condition("(just-played)", lambda leaf: self.played)
+        for atom in ("(turn robot)", "(turn child)", "(attention on-task)",
+                     "(attention off-task)", "(just-played)"):  # true when the robot senses it
+            r.condition(atom, lambda leaf, atom=atom: atom in self.observe())
         for action in (TURN, PROMPT, CALL, PRAISE):
             r.action(action, partial(self._start, action), self._running, self._halted)
         return r.sync_action("(wait)", lambda leaf: SUCCESS)
