@@ -1,12 +1,12 @@
 """The ABA study's figure and report: accuracy against sessions, the fitted child, Table II.
 
-`figure(results)` draws three panels from the study's results (`bt_study.aba.Results`,
-typed: `bt_study.aba_results`): the accuracy of each
-predictor on the held-out tuples against the number of sessions (the paper's 43.48 % as a
-line), the fitted child-response numbers' mean absolute error against the simulated
-child's (with the written model's error, and a 1/√n guide), and the main run's confusion
-matrix laid out as Table II.  Deterministic bytes (`bt_study.figures.render`).
-`report(results)` is report.md; `files` is every output file of the study.
+`figure(results)` draws three panels from the study's typed results (`bt_study.aba.Results`,
+its parts in `bt_study.aba_results`): the accuracy of each predictor on the held-out tuples
+against the number of sessions (the paper's 43.48 % as a line), the fitted child-response
+numbers' mean absolute error against the simulated child's (with the written model's
+error, and a 1/√n guide), and the main run's confusion matrix laid out as Table II.
+Deterministic bytes (`bt_study.figures.render`).  `report(results)` is report.md; `files`
+is every file the study writes.
 """
 
 from __future__ import annotations

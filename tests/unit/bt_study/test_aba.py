@@ -144,6 +144,20 @@ def test_the_command_writes_the_same_files_for_the_same_seed(tmp_path: Path) -> 
     assert len(fitted.splitlines()) == len(DOMAIN.read_text(encoding="utf-8").splitlines())
 
 
+@pytest.mark.slow
+@pytest.mark.reproduce
+def test_the_committed_run_is_reproduced(tmp_path: Path) -> None:
+    """docs/aba_study is what `btsynth study aba --seed 0 --out docs/aba_study` writes, every
+    file byte for byte (4-9 minutes: `make reproduce`, not `make test`)."""
+    from cli import main
+    docs = ROOT / "docs" / "aba_study"
+    assert main(["study", "aba", "--seed", "0", "--out", str(tmp_path)]) == 0
+    committed = sorted(p.name for p in docs.iterdir())
+    assert committed == sorted(p.name for p in tmp_path.iterdir())
+    for name in committed:
+        assert (tmp_path / name).read_bytes() == (docs / name).read_bytes(), name
+
+
 def test_the_command_refuses_bad_sweeps(tmp_path: Path, capsys: pytest.CaptureFixture[str]
                                         ) -> None:
     from cli import main
