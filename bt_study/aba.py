@@ -27,7 +27,9 @@ written model's tree is the refit model's too (it was verified to pick an optima
 in every state, and stop where the task is over): it is reused, not searched again.
 
 One `numpy.random.Generator` seeded with `seed` drives everything, in a fixed order (the
-main run, then each sweep point): the same seed gives byte-identical results.
+main run, then each sweep point): the same seed gives byte-identical results.  `run_study`
+gives the runs (`Study`: fits, models, tuples); `results` what they found, typed
+(`Results`, its parts in `bt_study.aba_results`; `as_json` is results.json).
 
 Here the therapist follows the model's own rule, so the refit tree's accuracy is about one
 minus the slip rate by construction; `bt_study.aba_styles` is the other half of the study:
