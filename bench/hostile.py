@@ -6,7 +6,8 @@ with its log streamed).
     .venv/bin/python bench/hostile.py [--out DIR] [--only NAME,...]
 
 Writes the inputs into DIR (default: a temporary folder) and prints a markdown table
-(bench/RESULTS.md, "Hostile input").  Each run is capped at 120 s and, through `ulimit
+(bench/RESULTS.md, "Hostile input").  Each refusal is capped at 120 s (the two costs at
+600 s, a shared machine's margin) and, through `ulimit
 -v`, at 4 GB of address space, so that a regression shows as a failure, not an OOM kill
 of the machine.
 """
@@ -116,9 +117,12 @@ CASES = {
 }
 
 
-def measure(folder: Path, args: list[str]) -> tuple[int, float, float, str]:
+COSTS = ("diff-2047-raised", "table-1e6-streamed")
+
+
+def measure(folder: Path, args: list[str], cap: int = 120) -> tuple[int, float, float, str]:
     """(exit status, seconds, peak MB, the last line of stderr)."""
-    command = f"ulimit -v 4000000; exec /usr/bin/time -v timeout 120 {BTSYNTH} " + \
+    command = f"ulimit -v 4000000; exec /usr/bin/time -v timeout {cap} {BTSYNTH} " + \
         " ".join(f"'{a}'" for a in args) + " > /dev/null"
     done = subprocess.run(["bash", "-c", command], cwd=folder, capture_output=True, text=True)
     err = done.stderr
@@ -144,7 +148,8 @@ def main() -> int:
     print("| case | command | exit | time | peak memory | message |")
     print("|---|---|---|---|---|---|")
     for name in wanted:
-        status, seconds, mb, last = measure(folder, CASES[name])
+        status, seconds, mb, last = measure(folder, CASES[name],
+                                            600 if name in COSTS else 120)
         shown = last.replace("|", "\\|")
         if len(shown) > 150:
             shown = shown[:147] + "..."
