@@ -174,12 +174,6 @@ def reporting(progress: Callable[[int, int], None]) -> Iterator[None]:
         _PROGRESS.reset(token)
 
 
-def _token_span(token: Token) -> Span:
-    # The lexer sets every position; Lark types them as optional.
-    return Span(token.line or 0, token.column or 0, token.end_line or 0,
-                token.end_column or 0, token.start_pos or 0, token.end_pos or 0)
-
-
 def _words(token: str) -> tuple[str, str]:
     """(the casefolded name, the spelling) of a token, as shared strings: a large file says
     the same few names over and over, and one string each is enough."""
@@ -193,34 +187,34 @@ _At = tuple[Any, int, int, int]
 what the transformer makes of a NAME or VARIABLE token (which holds far more)."""
 
 
-def _at_span(at: _At) -> Span:
-    term, start, line, column = at
-    length = len(term.spelling)
-    return Span(line, column, line, column + length, start, start + length)
-
-
 def _located(at: _At) -> Constant | Variable:
     """A term object of its own, with its span."""
     term = at[0]
-    return type(term)(term.name, term.spelling, _at_span(at))  # type: ignore[no-any-return]
+    return type(term)(term.name, term.spelling, _span(at))  # type: ignore[no-any-return]
 
 
 def _span(first: Token | Any, last: Token | Any | None = None) -> Span:
     """Span from the start of token, name or node `first` to the end of `last` (default:
-    itself)."""
-    start = _one_span(first)
-    if last is None:
-        return start
-    return start.to(_one_span(last))
-
-
-def _one_span(x: Token | Any) -> Span:
-    if isinstance(x, Token):
-        return _token_span(x)
-    if isinstance(x, tuple):
-        return _at_span(x)
-    span: Span = x.span
-    return span
+    itself): one `Span` made, the commonest call of the parse.  (The lexer sets every
+    position of a token; Lark types them as optional.)"""
+    if isinstance(first, Token):
+        line, column, start = first.line or 0, first.column or 0, first.start_pos or 0
+    elif isinstance(first, tuple):
+        _, start, line, column = first
+    else:
+        span: Span = first.span
+        line, column, start = span.line, span.column, span.start
+    last = first if last is None else last
+    if isinstance(last, Token):
+        end_line, end_column, end = last.end_line or 0, last.end_column or 0, last.end_pos or 0
+    elif isinstance(last, tuple):
+        term, end, end_line, end_column = last
+        end += len(term.spelling)
+        end_column += len(term.spelling)
+    else:
+        span = last.span
+        end_line, end_column, end = span.end_line, span.end_column, span.end
+    return Span(line, column, end_line, end_column, start, end)
 
 
 def _number(token: Token) -> Fraction:
@@ -356,7 +350,7 @@ class _ToAst(Transformer[Token, Any]):
         types = tuple(n[0].name for n in names)
         types = self.type_tuples.setdefault(types, types)
         type_span = _span(names[0], names[-1])
-        return tuple(Typed(at[0].name, types, at[0].spelling, _at_span(at), type_span)
+        return tuple(Typed(at[0].name, types, at[0].spelling, _span(at), type_span)
                      for at in c[:-2])
 
     def _typed(self, c: list[Any], kind: str) -> tuple[Typed, ...]:
@@ -368,7 +362,7 @@ class _ToAst(Transformer[Token, Any]):
             if isinstance(item[0], Typed):  # a group
                 result.extend(item)
             else:  # an untyped name after the last group
-                result.append(Typed(item[0].name, (), item[0].spelling, _at_span(item)))
+                result.append(Typed(item[0].name, (), item[0].spelling, _span(item)))
         return tuple(result)
 
     # -- names and typed lists
@@ -431,7 +425,7 @@ class _ToAst(Transformer[Token, Any]):
 
     def bare_atom(self, c: list[Any]) -> Atom:  # MDPSim reads `a` as the 0-ary atom `(a)`
         head = c[0][0]
-        return Atom(head.name, (), head.spelling, _at_span(c[0]))
+        return Atom(head.name, (), head.spelling, _span(c[0]))
 
     def empty_and(self, c: list[Any]) -> And:
         return And((), _span(c[0], c[-1]))
@@ -472,7 +466,7 @@ class _ToAst(Transformer[Token, Any]):
 
     def bare_function(self, c: list[Any]) -> FunctionTerm:
         head = c[0][0]
-        return FunctionTerm(head.name, (), head.spelling, _at_span(c[0]))
+        return FunctionTerm(head.name, (), head.spelling, _span(c[0]))
 
     def arithmetic(self, c: list[Any]) -> Arithmetic:
         return Arithmetic(str(c[1]), tuple(_plain(x) for x in c[2:-1]), _span(c[0], c[-1]))
