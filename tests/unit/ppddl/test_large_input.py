@@ -131,7 +131,9 @@ def test_the_ast_of_a_large_file_is_small(tmp_path: Path) -> None:
     """Bytes the parsed AST holds per character of a generated file (bench/check.py
     measures the whole command): a node and a span an atom, its terms shared."""
     text = generated(tmp_path, 0.2).read_text(encoding="utf-8")
-    parse("(define (domain d))")  # the parser itself is built before counting
+    # Parsed once before counting: the parser is built, and the table of interned strings
+    # has grown (earlier tests may have filled it up to a resize).
+    parse(text)
     tracemalloc.start()
     try:
         definitions = parse(text)
