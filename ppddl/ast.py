@@ -22,8 +22,9 @@ class Span(int):
     one integer takes less memory than an object with six.  A span of a file below 256 MB
     (start below 2**28, fewer than 2**27 characters long, its lines below 2**22 and fewer
     than 2**14 of them, columns below 2**14) takes 120 bits, four digits of a Python
-    integer (64 bytes with the object's header); any other takes 40 bits a number.  The
-    lowest bit says which.  Equal when the six numbers are; never 0 (lines start at 1)."""
+    integer (48 bytes as the plain integer a node keeps, `_SpanSlot`); any other takes 40
+    bits a number.  The lowest bit says which.  Equal when the six numbers are; never 0
+    (lines start at 1)."""
 
     __slots__ = ()
 
@@ -218,8 +219,9 @@ class Atom:
     term are on the line of the atom's `(` it keeps in `places` where they are: above a
     lowest bit of 1, 12 bits for the characters between the `(` and the predicate, then
     12 bits a term for those between it and the name before it, less one (modulo 2**12),
-    so that `(p a b)` has `places == 1`, an integer Python never allocates.  A large file's `:init` is mostly atoms, and a term object and a span for
-    each of their arguments was half of its memory.
+    so that `(p a b)` has `places == 1`, an integer Python never allocates.  A large
+    file's `:init` is mostly atoms, and a term object and a span for each of their
+    arguments was half of its memory.
     """
 
     predicate: str
@@ -233,12 +235,12 @@ class Atom:
         term = self.terms[i]
         if not self.places or self.span is None:
             return term.span
-        fields = self.places >> 1
-        offset = 1 + (fields & PLACE_MASK) + len(self.spelling)  # the predicate's end
+        rest = self.places >> 1
+        offset = 1 + (rest & PLACE_MASK) + len(self.spelling)  # the predicate's end
         for before in self.terms[:i]:
-            fields >>= PLACE_BITS
-            offset += (((fields & PLACE_MASK) + 1) & PLACE_MASK) + len(before.spelling)
-        offset += (((fields >> PLACE_BITS & PLACE_MASK) + 1) & PLACE_MASK)
+            rest >>= PLACE_BITS
+            offset += (((rest & PLACE_MASK) + 1) & PLACE_MASK) + len(before.spelling)
+        offset += ((rest >> PLACE_BITS & PLACE_MASK) + 1) & PLACE_MASK
         span = self.span
         column, start, length = span.column + offset, span.start + offset, len(term.spelling)
         return Span(span.line, column, span.line, column + length, start, start + length)
