@@ -221,7 +221,8 @@ class Atom:
     12 bits a term for those between it and the name before it, less one (modulo 2**12),
     so that `(p a b)` has `places == 1`, an integer Python never allocates.  A large
     file's `:init` is mostly atoms, and a term object and a span for each of their
-    arguments was half of its memory.
+    arguments was half of its memory.  (An atom made from a parsed one with other terms
+    says `places=0`: the places are those of the parsed terms.)
     """
 
     predicate: str
