@@ -28,8 +28,16 @@ model is at least its worst-case value**, which the compile report states beside
 model's value of the same tree.
 
 A `probabilistic` the data never informed has no interval in the report (fit keeps its
-numbers): it is taken as written, a point, and the report counts those.  A branch that sums
-to 1 with its siblings has no "no change": its bound is 0.
+numbers, and writes [null, null]): it gets **the prior's interval**, as `fit` gives a node
+the data fix not at all.  Under the report's symmetric Dirichlet(α) over a node's K
+categories (its branches, and "no change" where they sum below 1) each category's marginal
+is Beta(α, (K − 1)α), and its central 95 % interval is the one `fit` computes for observed
+nodes (`fit._node_fit`, the same quantile function) with no counts.  So an action no data
+tried is worth its worst case under ignorance, not its written guess: the robust tree does
+not move to what was never tried merely because what was tried did worse than written
+(optimism under missing data, docs/gobot_loop/report.md).  `from_intervals` (explicit
+intervals, the tests' and the API's) and `points` still take a node without intervals as
+written.  A branch that sums to 1 with its siblings has no "no change": its bound is 0.
 
 **The solver.**  The inner minimum is exact by sorting: start every outcome at its low,
 then give the remaining mass 1 − Σ low to the outcomes in increasing order of
@@ -82,12 +90,14 @@ class Report:
 @dataclass(frozen=True)
 class Bounds:
     """The interval of every category of one node (its branches, then "no change"), and
-    whether the data gave them (`observed`) or the numbers are taken as written."""
+    whether the data gave them (`observed`), the prior did (`prior`: its α, where the report
+    had no data for the node), or the numbers are taken as written (neither)."""
 
     node: Node
     low: tuple[float, ...]
     high: tuple[float, ...]
     observed: bool
+    prior: float | None = None
 
 
 @dataclass(frozen=True)
@@ -102,9 +112,20 @@ class Uncertainty:
     def observed(self) -> int:
         return sum(b.observed for b in self.bounds)
 
+    @property
+    def from_prior(self) -> int:
+        """Nodes without data given the prior's interval."""
+        return sum(b.prior is not None for b in self.bounds)
+
+    @property
+    def as_written(self) -> int:
+        return len(self.bounds) - self.observed - self.from_prior
+
     def as_json(self) -> list[dict[str, object]]:
         return [{"where": f"{b.node.path}:{b.node.span.line}:{b.node.span.column}",
                  "action": b.node.action, "observed": b.observed,
+                 "interval": "data" if b.observed else
+                 "written" if b.prior is None else f"prior Dirichlet({b.prior:g})",
                  "intervals": [[lo, hi] for lo, hi in zip(b.low, b.high)]}
                 for b in self.bounds]
 
@@ -138,11 +159,19 @@ def from_intervals(catalogue: Catalogue,
 def from_report(data: object, catalogue: Catalogue, source: str) -> Uncertainty:
     """The intervals of `btsynth fit --report FILE.json` (`fit.Fit.as_json`), read for the
     model of `catalogue`: the model the fit read (its numbers as written in the report) or
-    the file fit wrote (its numbers as fitted).  A report of another model, a number the
-    model lacks, an interval with low > high, or one outside [0, 1] is a `ReportError`."""
+    the file fit wrote (its numbers as fitted).  A node without data gets the interval of
+    the report's prior (`prior_bounds`).  A report of another model, a number the model
+    lacks, an interval with low > high, one outside [0, 1], or a prior that is not a
+    positive number is a `ReportError`."""
     if not isinstance(data, dict) or not isinstance(data.get("nodes"), list):
         raise ReportError(f"{source}: not a report of btsynth fit (no \"nodes\" list; "
                           "btsynth fit MODEL LOGS --report FILE.json writes one)")
+    alpha = data.get("prior")
+    if not isinstance(alpha, (int, float)) or isinstance(alpha, bool) or \
+            not (math.isfinite(alpha) and alpha > 0):
+        raise ReportError(f"{source}: \"prior\" is {_json_text(alpha)}, not the positive α "
+                          "of the fit's Dirichlet prior (btsynth fit --report writes it): "
+                          "a probabilistic without data gets the prior's interval")
     nodes: list[object] = data["nodes"]
     model = catalogue.nodes[0].path if catalogue.nodes else "the model"
     if len(nodes) < len(catalogue.nodes):
@@ -166,12 +195,12 @@ def from_report(data: object, catalogue: Catalogue, source: str) -> Uncertainty:
             raise ReportError(f"{at}: the report's probabilistic at {where} is not the "
                               f"model's at {_where(node)} ({node.action}): is it the report "
                               "of another model?")
-        bounds.append(_node_bounds(catalogue, node, entry["branches"], at))
+        bounds.append(_node_bounds(catalogue, node, entry["branches"], at, float(alpha)))
     return Uncertainty(tuple(bounds), source)
 
 
-def _node_bounds(catalogue: Catalogue, node: Node, branches: list[object], at: str
-                 ) -> Bounds:
+def _node_bounds(catalogue: Catalogue, node: Node, branches: list[object], at: str,
+                 alpha: float) -> Bounds:
     n = len(node.probabilities)
     explicit = [b for b in branches if isinstance(b, dict) and b.get("branch") != "no change"]
     rest = [b for b in branches if isinstance(b, dict) and b.get("branch") == "no change"]
@@ -195,9 +224,8 @@ def _node_bounds(catalogue: Catalogue, node: Node, branches: list[object], at: s
             raise ReportError(f"{at}: branch {k}: interval is [low, high] (or [null, null] "
                               "where the data said nothing)")
         intervals.append(interval)
-    values = catalogue.values[node.index]
     if all(lo is None and hi is None for lo, hi in intervals):
-        return Bounds(node, values, values, False)  # no data: the numbers as written
+        return prior_bounds(node, alpha)  # no data: what the prior allows
     low, high = [], []
     for k, (lo, hi) in enumerate(intervals):
         if not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in (lo, hi)):
@@ -209,6 +237,33 @@ def _node_bounds(catalogue: Catalogue, node: Node, branches: list[object], at: s
         low.append(0.0)  # the branches sum to 1: no change cannot happen
         high.append(0.0)
     return _checked(node, low, high, f"{at} ({_where(node)})")
+
+
+def prior_bounds(node: Node, alpha: float) -> Bounds:
+    """The interval a symmetric Dirichlet(α) gives every category of `node` before any data:
+    each of its K categories (the branches, and "no change" where they sum below 1) has the
+    marginal Beta(α, (K − 1)α), and its central 95 % interval, as `fit` computes intervals
+    (`fit.CREDIBLE`, the same Beta quantile); "no change" of a node whose branches sum to 1
+    is 0.  K = 1 (one branch of probability 1) is the point 1."""
+    from scipy.special import betaincinv
+
+    from bt_synth.fit import CREDIBLE
+    K = len(node.probabilities) + (1 if node.rest else 0)
+    if K == 1:
+        low = high = 1.0
+    else:
+        low = float(betaincinv(alpha, (K - 1) * alpha, (1 - CREDIBLE) / 2))
+        high = float(betaincinv(alpha, (K - 1) * alpha, 1 - (1 - CREDIBLE) / 2))
+    lows, highs = [low] * K, [high] * K
+    if not node.rest:
+        lows.append(0.0)
+        highs.append(0.0)
+    found = _checked(node, lows, highs, _where(node))
+    return Bounds(node, found.low, found.high, False, alpha)
+
+
+def _json_text(x: object) -> str:
+    return "missing" if x is None else repr(x)
 
 
 def _checked(node: Node, low: Sequence[float], high: Sequence[float], at: str) -> Bounds:
@@ -495,7 +550,8 @@ class Guarantee:
             "robust_value": self.robust_value, "tree_worst_case": self.tree_worst_case,
             "tree_point_value": self.tree_point_value, "point_optimal": self.point_optimal,
             "observed": uncertainty.observed,
-            "taken_as_written": len(uncertainty.bounds) - uncertainty.observed,
+            "prior_interval": uncertainty.from_prior,
+            "taken_as_written": uncertainty.as_written,
             "written_outside_interval": self.outside,
             "moved": [{"state": mdp.true_atoms(s), "action": names[a]}
                       for s in self.moved if (a := tree[s]) is not None],

@@ -136,7 +136,8 @@ def robust_lines(run: RobustCompiled) -> list[str]:
     names = [a.text for a in run.mdp.grounding.actions]
     lines = [(f"robust: the worst case over the intervals of {u.source} ({u.observed} "
               f"probabilistic{'s' if u.observed != 1 else ''} from data, "
-              f"{len(u.bounds) - u.observed} taken as written; (s,a)-rectangular)"),
+              f"{u.from_prior} without data given the prior's interval, "
+              f"{u.as_written} taken as written; (s,a)-rectangular)"),
              (f"robust: under every model in those intervals the tree earns at least "
               f"{g.tree_worst_case:.6g} from the initial state (robust optimum "
               f"{g.robust_value:.6g}); in the point model it earns {g.tree_point_value:.6g} "

@@ -199,18 +199,25 @@ RUNS = {"gobot": solved_file(GOBOT), "choose": solved_file(CHOOSE)}
 # ---------------------------------------------------------------- refits from logs
 
 
+ASK = FIXTURES / "ask.xml"
+
+
 def fit_and_compile(tmp_path: Path, truth: Path, episodes: int,
-                    capsys: pytest.CaptureFixture[str]) -> tuple[dict[str, str | None],
-                                                                 dict[str, str | None],
-                                                                 dict[str, object]]:
-    """Logs of the always-gamble tree in `truth` (the model world: `simulate model`), the
-    fit of choose.ppddl to them; the robust tree's and the point refit's action by state,
-    and the robust compile's report."""
-    log, report = tmp_path / "log.json", tmp_path / "fit.json"
+                    capsys: pytest.CaptureFixture[str], trees: tuple[Path, ...] = (GAMBLE,)
+                    ) -> tuple[dict[str, str | None], dict[str, str | None],
+                               dict[str, object]]:
+    """Logs of `trees` (by default the always-gamble tree) in `truth` (the model world:
+    `simulate model`), `episodes` each, the fit of choose.ppddl to them; the robust tree's
+    and the point refit's action by state, and the robust compile's report."""
+    logs, report = [], tmp_path / "fit.json"
     fitted = tmp_path / "fitted.ppddl"
-    assert cli.main(["simulate", "model", str(GAMBLE), "--domain", str(truth), "--episodes",
-                     str(episodes), "--seed", "7", "--json", str(log)]) == 0
-    assert cli.main(["fit", str(CHOOSE), str(log), "-o", str(fitted), "--report",
+    for tree in trees:
+        log = tmp_path / f"{tree.stem}.json"
+        assert cli.main(["simulate", "model", str(tree), "--domain", str(truth),
+                         "--episodes", str(episodes), "--seed", "7", "--json",
+                         str(log)]) == 0
+        logs.append(str(log))
+    assert cli.main(["fit", str(CHOOSE), *logs, "-o", str(fitted), "--report",
                      str(report)]) == 0
     compiled, point = tmp_path / "robust.json", tmp_path / "point.json"
     assert cli.main(["compile", str(CHOOSE), "--robust", str(report), "-o",
@@ -218,30 +225,64 @@ def fit_and_compile(tmp_path: Path, truth: Path, episodes: int,
     assert cli.main(["compile", str(fitted), "-o", str(tmp_path / "point.xml"), "--report",
                      str(point)]) == 0
     capsys.readouterr()
-
-    def actions(path: Path) -> dict[str, str | None]:
-        return {" ".join(s["true_atoms"]) or "far": s["action"]
-                for s in json.loads(path.read_text())["states"] if not s["terminal"]}
-
     return actions(compiled), actions(point), json.loads(compiled.read_text())
 
 
+def actions(path: Path) -> dict[str, str | None]:
+    """The action of a compile report's tree in every state that is not terminal."""
+    return {" ".join(s["true_atoms"]) or "far": s["action"]
+            for s in json.loads(path.read_text())["states"] if not s["terminal"]}
+
+
 WRITTEN = {"far": "(ask)", "(near)": "(ask)"}
+BOTH = (GAMBLE, ASK)
+TRUTHS = [FIXTURES / "choose_truth_decisive.ppddl", FIXTURES / "choose_truth_straddle.ppddl",
+          CHOOSE]
 
 
-@pytest.mark.parametrize("episodes", [3, 10])
-def test_little_data_keeps_the_written_decisions(tmp_path: Path, episodes: int,
-                                                 capsys: pytest.CaptureFixture[str]) -> None:
-    found, point, _ = fit_and_compile(tmp_path, FIXTURES / "choose_truth_decisive.ppddl",
-                                      episodes, capsys)
-    assert found == WRITTEN
-    assert point != WRITTEN  # the point estimates move a decision no data support
+# An action no data tried gets the prior's interval (Beta(1, 1) for ask's "done": [0.025,
+# 0.975]), so its worst case is bad: the robust tree prefers what the data measured.
+
+
+def test_little_data_of_one_action_moves_only_to_the_measured_one(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    found, point, report = fit_and_compile(
+        tmp_path, FIXTURES / "choose_truth_decisive.ppddl", 3, capsys)
+    # near: gamble's data beat ask's prior; far: three episodes (from near) never gambled
+    # far, both actions are at the prior there, and the tree keeps the written decision
+    assert found == {"far": "(ask)", "(near)": "(gamble)"}
+    assert point != WRITTEN
+    data = report["robust"]
+    assert isinstance(data, dict)
+    assert data["observed"] == 2 and data["prior_interval"] == 5  # ask's three, gamble far
+    assert data["taken_as_written"] == 0
+
+
+def test_much_data_of_one_action_cannot_speak_for_the_other(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # In the written world ask (0.5) is better than gamble (0.3); logs of gamble alone say
+    # nothing of ask, whose worst case stays the prior's: the robust tree gambles.  The price
+    # of pessimism where no data are (the point refit keeps ask: its written guess).
+    found, point, _ = fit_and_compile(tmp_path, CHOOSE, 300, capsys)
+    assert found == {"far": "(gamble)", "(near)": "(gamble)"}
+    assert point == WRITTEN
+
+
+@pytest.mark.parametrize("truth", TRUTHS, ids=lambda p: p.stem)
+def test_much_data_of_every_action_the_robust_tree_is_the_point_tree(
+        tmp_path: Path, truth: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    found, point, report = fit_and_compile(tmp_path, truth, 300, capsys, BOTH)
+    assert found == point
+    data = report["robust"]
+    assert isinstance(data, dict) and data["prior_interval"] == 0
+    if truth == CHOOSE:
+        assert found == WRITTEN and data["moved"] == []
 
 
 def test_decisive_data_move_the_tree_where_they_are_decisive(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     found, point, report = fit_and_compile(tmp_path, FIXTURES / "choose_truth_decisive.ppddl",
-                                           300, capsys)
+                                           300, capsys, BOTH)
     assert found == {"far": "(ask)", "(near)": "(gamble)"}  # far: 0.35, not decisive
     assert point == found
     data = report["robust"]
@@ -257,17 +298,11 @@ def test_decisive_data_move_the_tree_where_they_are_decisive(
 def test_straddling_intervals_keep_the_written_decision(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     found, point, _ = fit_and_compile(tmp_path, FIXTURES / "choose_truth_straddle.ppddl",
-                                      30, capsys)
-    assert found == WRITTEN
-    assert point["(near)"] == "(gamble)"
-
-
-def test_data_of_the_written_world_change_nothing(
-        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    found, point, report = fit_and_compile(tmp_path, CHOOSE, 300, capsys)
+                                      3, capsys, BOTH)
     assert found == WRITTEN and point == WRITTEN
-    data = report["robust"]
-    assert isinstance(data, dict) and data["moved"] == []
+    found, point, _ = fit_and_compile(tmp_path, FIXTURES / "choose_truth_straddle.ppddl",
+                                      30, capsys, BOTH)
+    assert found == point == {"far": "(ask)", "(near)": "(gamble)"}
 
 
 @pytest.fixture(scope="module")
@@ -280,6 +315,87 @@ def gobot_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
     assert cli.main(["fit", str(GOBOT), str(log), "-o", str(folder / "fitted.ppddl"),
                      "--report", str(report)]) == 0
     return report
+
+
+@pytest.mark.parametrize("alpha", [1.0, 0.5, 3.0])
+def test_a_node_without_data_gets_the_priors_interval(gobot_report: Path,
+                                                      alpha: float) -> None:
+    from scipy.stats import beta
+    data = json.loads(gobot_report.read_text())
+    data["prior"] = alpha
+    run = RUNS["gobot"]
+    catalogue = Catalogue(run.grounding)
+    found = robust.from_report(data, catalogue, "fit.json")
+    unobserved = [i for i, n in enumerate(data["nodes"]) if n["observations"] == 0]
+    assert unobserved and found.from_prior == len(unobserved)
+    assert found.observed == len(data["nodes"]) - len(unobserved) and found.as_written == 0
+    for i in unobserved:
+        b, node = found.bounds[i], catalogue.nodes[i]
+        K = len(node.probabilities) + node.rest
+        low, high = beta.ppf([0.025, 0.975], alpha, (K - 1) * alpha)
+        assert not b.observed and b.prior == alpha
+        assert b.low[:K] == pytest.approx([low] * K, abs=1e-12)
+        assert b.high[:K] == pytest.approx([high] * K, abs=1e-12)
+        if not node.rest:
+            assert b.low[K] == b.high[K] == 0.0
+    # an observed node keeps the report's own intervals
+    k = next(i for i, n in enumerate(data["nodes"]) if n["observations"] > 0)
+    intervals = [tuple(b["interval"]) for b in data["nodes"][k]["branches"]]
+    assert found.bounds[k].observed and found.bounds[k].prior is None
+    assert all(lo - 1e-12 <= a and b <= hi + 1e-12 for (lo, hi), a, b in
+               zip(intervals, found.bounds[k].low, found.bounds[k].high))
+
+
+def test_a_report_without_data_uses_the_prior_everywhere(
+        gobot_report: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """No data at all: every node at the prior's interval, which forgets the written
+    numbers.  In choose.ppddl both actions are then alike (one two-way node each) and the
+    tree keeps the written decisions (a tie); in gobot.ppddl the worst cases differ by the
+    actions' structure and the robust tree leaves the written decisions."""
+    def blank(report: Path, name: str) -> Path:
+        data = json.loads(report.read_text())
+        for n in data["nodes"]:
+            for b in n["branches"]:
+                b["interval"] = [None, None]
+        path = tmp_path / name
+        path.write_text(json.dumps(data))
+        return path
+
+    log, report = tmp_path / "log.json", tmp_path / "fit.json"
+    assert cli.main(["simulate", "model", str(GAMBLE), "--domain", str(CHOOSE),
+                     "--episodes", "3", "--seed", "7", "--json", str(log)]) == 0
+    assert cli.main(["fit", str(CHOOSE), str(log), "-o", str(tmp_path / "f.ppddl"),
+                     "--report", str(report)]) == 0
+    for model, fit_report, keeps in [(CHOOSE, report, True), (GOBOT, gobot_report, False)]:
+        out = tmp_path / f"{model.stem}.json"
+        assert cli.main(["compile", str(model), "--robust",
+                         str(blank(fit_report, f"blank_{model.stem}.json")), "-o",
+                         str(tmp_path / "t.xml"), "--report", str(out)]) == 0
+        written = tmp_path / f"{model.stem}_written.json"
+        assert cli.main(["compile", str(model), "-o", str(tmp_path / "w.xml"), "--report",
+                         str(written)]) == 0
+        data = json.loads(out.read_text())
+        assert data["verified"] is True and data["robust"]["observed"] == 0
+        assert data["robust"]["prior_interval"] == len(data["robust"]["intervals"])
+        assert (actions(out) == actions(written)) is keeps
+    capsys.readouterr()
+
+
+def test_a_report_without_its_prior(gobot_report: Path, tmp_path: Path,
+                                    capsys: pytest.CaptureFixture[str]) -> None:
+    for prior, shown in [(None, "missing"), (0, "0"), ("1", "'1'")]:
+        def edit(data: dict[str, object]) -> None:
+            if prior is None:
+                del data["prior"]
+            else:
+                data["prior"] = prior
+
+        path = edited(gobot_report, tmp_path, edit)
+        message = error_of(["compile", str(GOBOT), "--robust", str(path), "-o",
+                            str(tmp_path / "t.xml")], capsys)
+        assert message == (f"{path}: \"prior\" is {shown}, not the positive α of the "
+                           "fit's Dirichlet prior (btsynth fit --report writes it): a "
+                           "probabilistic without data gets the prior's interval")
 
 
 def test_the_fitted_file_reads_its_own_report(gobot_report: Path, tmp_path: Path,
