@@ -41,6 +41,7 @@ children, 3 the world's sample of sessions, 4 the random robot.  Same seed, same
 
 from __future__ import annotations
 
+import json
 import math
 import re
 from collections import Counter
@@ -83,6 +84,7 @@ from bt_study.gobot_loop_results import (
     Paired,
     Recorded,
     RefitTree,
+    RobustTree,
     StateAction,
     StudyInfo,
     Successors,
@@ -96,11 +98,13 @@ from bt_study.gobot_measures import PhaseMeasures, run_phase
 from bt_study.models import Compiler, Model
 from bt_study.stats import count_paired, describe, signed_rank, tukey_paired
 from bt_study.within import Condition
-from bt_synth import diff
+from bt_synth import diff, robust
 from bt_synth import fit as fitting
 from bt_synth.fit import Fit, Transition
 from bt_synth.model_numbers import Catalogue
 from bt_synth.options import Options
+from bt_synth.pipeline import RobustCompiled
+from btsynth.precision import json_text
 from ppddl.ast import FluentValue
 from ppddl.printer import print_effect
 
@@ -136,6 +140,10 @@ ACTION_SHORT = {  # and of the actions; sounds is "S" there too, so the reports 
 
 def refit_name(n: int) -> str:
     return f"refit-{n}"
+
+
+def robust_name(n: int) -> str:
+    return f"robust-{n}"
 
 
 # ---------------------------------------------------------------- the model, compiled
@@ -498,14 +506,23 @@ class Refit:
     transitions: int
     fit: Fit
     model: Model
+    robust: Model  # the fitted text compiled --robust with the fit's report
+    tried: frozenset[tuple[str, str]]  # the (state `SP·S`, action) pairs of the data
+    report: str  # the fit's report, as `btsynth fit --report` writes it
 
 
 def refit(written: Model, path: str, transitions: Sequence[Transition], prior: float,
           sessions: int, options: Options = Options()) -> Refit:
-    """Fit the written model's numbers to `transitions`, rewrite them in place, compile."""
-    found, model = Compiler(written.text, path, options, base=written).refit(transitions,
-                                                                            prior)
-    return Refit(sessions, len(transitions), found, model)
+    """Fit the written model's numbers to `transitions`, rewrite them in place, compile;
+    and compile the fitted file for the worst case over the fit's intervals, as `btsynth
+    fit … --report R.json` then `btsynth compile FITTED --robust R.json` do."""
+    compiler = Compiler(written.text, path, options, base=written)
+    found, model = compiler.refit(transitions, prior)
+    report = json_text(found.as_json()) + "\n"  # as `fit --report` writes it, read back
+    robust = compiler.robust(model.text, json.loads(report), f"the fit of {sessions} "
+                             f"session{'s' if sessions != 1 else ''}")
+    tried = frozenset((short(t.true_atoms), t.action) for t in transitions)
+    return Refit(sessions, len(transitions), found, model, robust, tried, report)
 
 
 def branches(found: Fit, world: BySample[Fit], where: Mapping[int, list[str]],
@@ -602,7 +619,11 @@ class LoopRun:
     fitted: Mapping[str, str] = field(default_factory=dict)
     """The fitted texts: by N ("1", "3", …), and "limit" and "random" for the world's."""
     trees: Mapping[str, str] = field(default_factory=dict)
-    """The trees as XML, by condition name (S-BT, refit-N, refit-limit, refit-random)."""
+    """The trees as XML, by condition name (S-BT, refit-N, robust-N, refit-limit,
+    refit-random)."""
+    reports: Mapping[str, str] = field(default_factory=dict)
+    """The fit reports (`btsynth fit --report`) by N, whose intervals the robust-N trees
+    are compiled for: `btsynth compile gobot_fitted_N.ppddl --robust gobot_fit_N.json`."""
 
 
 def run_loop(written: Model, manual: Tree, world: World, settings: Settings, path: str,
@@ -615,7 +636,7 @@ def run_loop(written: Model, manual: Tree, world: World, settings: Settings, pat
     sbt = written.tree
     trees: dict[str, Tree | None] = {CONTROL: None, MANUAL: manual, SYNTHESIZED: sbt}
     total = (3 * settings.sessions[-1] + 3 * settings.world_sessions
-             + settings.explore_phases + settings.children * (5 + len(settings.sessions)))
+             + settings.explore_phases + settings.children * (5 + 2 * len(settings.sessions)))
     done = [0]
 
     def tick(label: str) -> None:
@@ -642,12 +663,14 @@ def run_loop(written: Model, manual: Tree, world: World, settings: Settings, pat
     conditions: list[tuple[str, Tree | None]] = [(CONTROL, None), (MANUAL, manual),
                                                  (SYNTHESIZED, sbt)]
     conditions += [(refit_name(r.sessions), r.model.tree) for r in models]
+    conditions += [(robust_name(r.sessions), r.robust.tree) for r in models]
     conditions += [(STUDY_LIMIT, limit.tree), (EXPLORED, explored.tree)]
     children = held_out_children(world, settings.seed, settings.children)
     played = held_out(conditions, world, settings.seed, children, settings.seconds,
                       settings.hz, tick)
     own = {MANUAL: written, SYNTHESIZED: written, STUDY_LIMIT: limit,
-           EXPLORED: explored} | {refit_name(r.sessions): r.model for r in models}
+           EXPLORED: explored} | {refit_name(r.sessions): r.model for r in models} \
+        | {robust_name(r.sessions): r.model for r in models}  # robust: the fitted model
     sources = dict(sources or {})
     study = StudyInfo(
         settings.seed, settings.sessions, settings.seconds, settings.hz, settings.prior,
@@ -663,8 +686,10 @@ def run_loop(written: Model, manual: Tree, world: World, settings: Settings, pat
     fitted = {str(r.sessions): r.model.text for r in models} | \
         {LIMIT: limit.text, RANDOM: explored.text}
     xml = {SYNTHESIZED: written.xml} | {refit_name(r.sessions): r.model.xml for r in models} \
+        | {robust_name(r.sessions): r.robust.xml for r in models} \
         | {STUDY_LIMIT: limit.xml, EXPLORED: explored.xml}
-    return LoopRun(results, fitted, xml)
+    reports = {str(r.sessions): r.report for r in models}
+    return LoopRun(results, fitted, xml, reports)
 
 
 def world_samples(written: Model, trees: Mapping[str, Tree | None], world: World,
@@ -710,7 +735,9 @@ def held_results(played: Mapping[str, Sequence[Played]], names: Sequence[str],
         {c: summarize(played[c]) for c in names},
         {c: compare(played, c, SYNTHESIZED) for c in names
          if c not in (CONTROL, SYNTHESIZED)},
-        {c: expected[c] for c in names if c in expected})
+        {c: expected[c] for c in names if c in expected},
+        {c: compare(played, c, MANUAL) for c in names
+         if c not in (CONTROL, SYNTHESIZED, MANUAL)})
 
 
 def _node_at(model: Model, index: int) -> str:
@@ -760,7 +787,37 @@ def fit_result(r: Refit, written: Model, explored: Model, samples: BySample[Samp
     rows = branches(f, BySample(*(s.fit for s in samples.values())), where, cover)
     return FitResult(r.sessions, f.transitions, f.explained, dict(f.mismatch_counts),
                      sum(n.has_data for n in f.nodes), errors(rows), rows,
-                     refit_tree(r.model, written, explored))
+                     refit_tree(r.model, written, explored), robust_tree(r, written, explored))
+
+
+def robust_tree(r: Refit, written: Model, explored: Model) -> RobustTree:
+    """The robust refit tree against the S-BT (values in the fitted point model), its
+    guarantee, and the S-BT's and the point refit tree's worst cases over the same
+    intervals."""
+    run = r.robust.run
+    assert isinstance(run, RobustCompiled)
+    g, u = run.guarantee, run.uncertainty
+    as_point = Model(r.model.text, r.model.run, r.robust.tree)
+    tree = refit_tree(as_point, written, explored)
+    catalogue = Catalogue(run.grounding)
+    actions = {x.text: i for i, x in enumerate(run.mdp.grounding.actions)}
+
+    def worst(t: Tree) -> float:
+        chosen = policy_in(t, run)
+        return robust.worst_case(catalogue, run.mdp, u, run.solution.discount,
+                                 [None if a is None else actions[a] for a in chosen])
+
+    untried = tuple(st.state for st in tree.states
+                    if st.refit is not None and (st.state, st.refit) not in r.tried)
+    return RobustTree(tree, g.robust_value, g.tree_worst_case, g.tree_point_value,
+                      g.point_optimal, worst(written.tree), worst(r.model.tree),
+                      u.observed, u.from_prior, len(g.moved), untried)
+
+
+def policy_in(tree: Tree, run: Any) -> list[str | None]:
+    """The action `tree` ticks in every state of `run.mdp`, in state order."""
+    found = diff.behaviour(tree, tree, run.mdp, run.solution)
+    return [None if row["a"] is None else str(row["a"]) for row in found.states]
 
 
 def errors(rows: Sequence[NodeFit]) -> BySample[Errors]:

@@ -26,6 +26,7 @@ from bt_study.gobot_loop import (
     STUDY_LIMIT,
     LoopRun,
     refit_name,
+    robust_name,
 )
 from bt_study.gobot_loop_results import (
     RANDOM_ROBOT,
@@ -41,6 +42,7 @@ from bt_study.report import format_number, format_p, format_p_value
 
 _INK, _GREY = "#222222", "#9e9e9e"
 _REFIT = "#43a047"  # every refit-N tree
+_ROBUST = "#fb8c00"  # every robust-N tree
 _COLOURS = {CONTROL: "#9e9e9e", MANUAL: "#1e88e5", SYNTHESIZED: "#e53935",
             STUDY_LIMIT: "#2e7d32", EXPLORED: "#8e24aa"}
 _WORLDS = {STUDY_TREES: "world under the study's trees",
@@ -61,6 +63,8 @@ def files(run: LoopRun) -> dict[str, bytes]:
            "report.md": report(run.results).encode("utf-8")}
     for key, text in run.fitted.items():
         out[f"gobot_fitted_{key}.ppddl"] = text.encode("utf-8")
+    for key, text in run.reports.items():
+        out[f"gobot_fit_{key}.json"] = text.encode("utf-8")
     for name, xml in run.trees.items():
         if name != SYNTHESIZED:
             out[f"gobot_{name.replace('-', '_')}.xml"] = xml.encode("utf-8")
@@ -69,6 +73,10 @@ def files(run: LoopRun) -> dict[str, bytes]:
 
 def _refits(results: LoopResult) -> list[str]:
     return [refit_name(n) for n in results.study.sessions]
+
+
+def _robusts(results: LoopResult) -> list[str]:
+    return [robust_name(n) for n in results.study.sessions]
 
 
 def _labels(results: LoopResult) -> list[str]:
@@ -116,7 +124,16 @@ def _held(ax: Any, results: LoopResult, measure: str, title: str, unit: str) -> 
                                                         _COLOURS[EXPLORED]]
     for i, (m, h, c) in enumerate(zip(means, halves, colours)):
         ax.errorbar([i], [m], yerr=[h], fmt="o", color=c, capsize=3, markersize=5,
-                    gid=f"{measure}-refit-{labels[i]}")
+                    gid=f"{measure}-refit-{labels[i]}",
+                    label="point refit" if i == 0 else None)
+    for i, name in enumerate(_robusts(results)):
+        d = held.summary[name].measures[measure]
+        if d is None:
+            continue
+        h = 1.96 * d.sd / math.sqrt(d.n) if d.sd else 0.0
+        ax.errorbar([i + 0.28], [d.mean], yerr=[h], fmt="s", color=_ROBUST, capsize=3,
+                    markersize=5, gid=f"{measure}-robust-{labels[i]}",
+                    label="robust refit" if i == 0 else None)
     for name, style in ((SYNTHESIZED, "-"), (MANUAL, "--"), (CONTROL, ":")):
         d = held.summary[name].measures[measure]
         if d is not None:
@@ -144,6 +161,10 @@ def _approach(ax: Any, results: LoopResult) -> None:
     ax.plot(range(len(names)), [expected[n].mean for n in names], linestyle="none",
             marker="_", markersize=14, color=_INK, label="expected by its own model",
             gid="approach-expected")
+    robusts = _robusts(results)
+    ax.plot([i + 0.28 for i in range(len(robusts))], [expected[n].mean for n in robusts],
+            linestyle="none", marker="_", markersize=10, color=_INK,
+            gid="approach-expected-robust")
     ax.axhline(0.0, color=_GREY, linewidth=0.6)
     ax.legend(fontsize=7, frameon=False, loc="best")
 
@@ -152,11 +173,20 @@ def _sizes(ax: Any, results: LoopResult) -> None:
     trees = _trees(results)
     labels = _labels(results)
     x = list(range(len(trees)))
-    ax.bar(x, [t.nodes for t in trees], color=[_REFIT] * (len(x) - 2)
-           + [_COLOURS[STUDY_LIMIT], _COLOURS[EXPLORED]], width=0.6, gid="tree-nodes")
+    k = len(results.fits)
+    shift = [-0.17] * k + [0.0, 0.0]
+    ax.bar([i + d for i, d in zip(x, shift)], [t.nodes for t in trees],
+           color=[_REFIT] * k + [_COLOURS[STUDY_LIMIT], _COLOURS[EXPLORED]],
+           width=[0.34] * k + [0.6, 0.6], gid="tree-nodes")
+    robust = [f.robust.tree for f in results.fits]
+    ax.bar([i + 0.17 for i in range(k)], [t.nodes for t in robust], color=_ROBUST,
+           width=0.34, gid="tree-nodes-robust", label="robust refit")
     for i, t in enumerate(trees):
-        ax.text(i, t.nodes + 0.4, f"{t.changed}/{len(t.states)}", ha="center",
+        ax.text(i + shift[i], t.nodes + 0.4, f"{t.changed}", ha="center",
                 va="bottom", fontsize=7)
+    for i, t in enumerate(robust):
+        ax.text(i + 0.17, t.nodes + 0.4, f"{t.changed}", ha="center", va="bottom",
+                fontsize=7)
     sbt, mbt = results.study.synthesized.nodes, results.study.manual.nodes
     ax.axhline(sbt, color=_COLOURS[SYNTHESIZED], linewidth=1.1,
                label=f"S-BT ({sbt})", gid="nodes-sbt")
@@ -165,7 +195,8 @@ def _sizes(ax: Any, results: LoopResult) -> None:
     ax.set_xticks(x, labels)
     ax.set_xlabel("refit on N sessions · the world's numbers")
     ax.set_ylabel("nodes")
-    ax.set_title("Tree size (above: states whose action changed)")
+    ax.set_title("Tree size: point (green) and robust (orange) refits\n(above: states "
+                 "whose action is not the S-BT's)")
     ax.legend(fontsize=7, frameon=False, loc="upper left")
 
 
@@ -294,9 +325,13 @@ def _what_was_run(r: LoopResult) -> str:
         f"action and gives none.  For N = {sessions} (the first N sessions of one stream: "
         f"more data only adds), the probabilities of `{s.domain}` were fitted "
         f"(Dirichlet({format_number(s.prior, 2)}) prior; `gobot_fitted_N.ppddl`, only "
-        f"the numbers changed), recompiled (`gobot_refit_N.xml`), and run on "
-        f"{s.held_out_children} held-out children beside the S-BT ({s.synthesized.nodes}"
-        f" nodes), the M-BT ({s.manual.nodes} nodes) and the inactive robot.  "
+        f"the numbers changed), recompiled (`gobot_refit_N.xml`), and compiled again for "
+        f"the worst case over the fit's 95 % intervals — `btsynth compile "
+        f"gobot_fitted_N.ppddl --robust gobot_fit_N.json` (`gobot_robust_N.xml`), a "
+        f"`probabilistic` without data at the prior's interval — and both trees were run "
+        f"on {s.held_out_children} held-out children beside the S-BT "
+        f"({s.synthesized.nodes} nodes), the M-BT ({s.manual.nodes} nodes) and the "
+        f"inactive robot.  "
         f"{most.sessions} sessions gave {most.transitions:,} transitions, "
         f"{most.explained:,} of which the model can explain.\n\n"
         f"The world's numbers — what `fit` estimates, measured on a large sample: "
@@ -416,6 +451,7 @@ def _findings(r: LoopResult) -> str:
         + ", ".join(f"N = {f.sessions}: {format_number(f.tree.fitted_model.refit, 2)} "
                     f"against {format_number(f.tree.fitted_model.sbt, 2)}" for f in fits)
         + ", mean discounted value over the states.)")
+    lines.append(_robust_finding(r))
     better = bool(closer) and not farther
     lines.append(
         "- **So, by the paper's measures, refitting to the world's own dynamics "
@@ -423,6 +459,42 @@ def _findings(r: LoopResult) -> str:
            if better else "does not make the tree better here") + ".**  "
         + _time_near(r, refits))
     return "\n".join(lines) + "\n"
+
+
+def _robust_finding(r: LoopResult) -> str:
+    """The robust refits: held out against the S-BT (the issue's acceptance: never
+    significantly worse) and the M-BT, what they changed, and their worst cases."""
+    fits = r.fits
+    robusts = _robusts(r)
+    parts: list[str] = []
+    worse: list[str] = []
+    better: list[str] = []
+    for name in robusts:
+        v = _vs(r, name, "mean_distance")
+        if v is None:
+            continue
+        parts.append(f"{name} {format_number(v.mean_a, 2)} m ({_diff_text(v, 'm', 2)})")
+        if v.paired_t.p < 0.05:
+            (worse if v.paired_t.diff > 0 else better).append(name)
+    verdict = ("no robust refit tree keeps children significantly farther than the S-BT"
+               if not worse else f"{', '.join(worse)} keep children significantly farther "
+               "than the S-BT")
+    if better:
+        verdict += f"; {', '.join(better)} keep them closer"
+    changed = ", ".join(str(f.robust.tree.changed) for f in fits)
+    untried = ", ".join(str(len(f.robust.untried)) for f in fits)
+    prior = ", ".join(f"{f.robust.from_data}/{f.robust.from_prior}" for f in fits)
+    worst = "; ".join(f"N = {f.sessions}: {format_number(f.robust.tree_worst_case, 2)} "
+                      f"against {format_number(f.robust.sbt_worst_case, 2)} and "
+                      f"{format_number(f.robust.refit_worst_case, 2)}" for f in fits)
+    return (f"- **Robust refits: {verdict}** (paired t, p < .05).  Mean child–robot "
+            f"distance held out: " + "; ".join(parts) + ".  The robust trees take another "
+            f"action than the S-BT in {changed} of {len(fits[-1].robust.tree.states)} states "
+            f"(N = {', '.join(str(f.sessions) for f in fits)}), an action no data of that N "
+            f"tried in that state in {untried} of them; `probabilistic`s with data / at the "
+            f"prior's interval: {prior}.  Worst case over the intervals from the initial "
+            f"state (the guarantee), the robust tree against the S-BT and the point refit "
+            f"tree: {worst}.")
 
 
 def _biggest_move(fitted: FitResult) -> str:
@@ -561,7 +633,10 @@ def _why(r: LoopResult) -> str:
         "that take one action per state: every other action keeps its prior guess, and a "
         "fit that lowers what was tried makes what was not tried look best (optimism under "
         "missing data).  The compiler's guarantee — optimal in the model — then holds in a "
-        "model that is partly data and partly guess.\n"
+        "model that is partly data and partly guess.  The robust refits give those "
+        "branches the prior's interval instead (a Dirichlet(α)'s central 95 % for each "
+        "category), so an untried action is worth its worst case under ignorance; they "
+        "still optimize the model's reward in the model's state (points 1 and 3).\n"
         f"3. **{_markov_heading(m)}**  " + _markov_text(m)
         + "  What happens next depends on what the three atoms do not hold — the exact "
         f"distance, whether the child is mid-bout or resting, where the robot faces, how "
@@ -615,8 +690,13 @@ def _depends(r: LoopResult) -> str:
         "and the S-BT take are ever measured (the coverage table below); a second round "
         "that runs the refit tree and fits again would test its choices — the loop the "
         "paper proposes has to be run more than once.\n"
-        "- **The prior**: an untested branch keeps its written number whatever α; α only "
-        "weighs the first sessions' counts against a uniform guess.\n"
+        "- **The prior**: in the point refits an untested branch keeps its written number "
+        "whatever α, and α only weighs the first sessions' counts against a uniform guess; "
+        "in the robust refits an untested branch's interval is the prior's, so α sets how "
+        "bad an untried action may be (α = 1: Beta(1, K − 1) per category).\n"
+        "- **The uncertainty set**: the (s,a)-rectangular relaxation of `compile --robust` "
+        "(each outcome within the products of its branches' bounds) and intervals that "
+        "treat decisions as independent draws (point 5).\n"
         "- **The world's documented choices** (`bt_runtime/mocks/gobot_world.toml`): how far "
         "keep-away backs off (`robot.keep_away_range`, 1.83 m), how long an action runs "
         "before the tree decides again (`[durations]`, 2–4 s), how much children walk "
@@ -708,8 +788,9 @@ def _short_pairs(pairs: Sequence[str]) -> list[str]:
 
 
 def _trees_table(r: LoopResult) -> str:
-    trees = _trees(r)
-    labels = [f"refit-{x}" for x in _labels(r)]
+    trees = [f.tree for f in r.fits] + [f.robust.tree for f in r.fits] \
+        + [r.limits.limit, r.limits.random]
+    labels = _refits(r) + _robusts(r) + [STUDY_LIMIT, EXPLORED]
     states = [s.state for s in trees[0].states]
     mbt = dict((p.split(" ")[0], p.split(" ")[1]) for p in r.coverage.pairs[MANUAL])
     rows: list[Sequence[str]] = []
@@ -769,9 +850,37 @@ def _held_table(r: LoopResult) -> str:
             shares.append([name, ", ".join(f"{_act(a)} {100 * x:.0f} %"
                                            for a, x in sorted(acts.items(),
                                                               key=lambda kv: -kv[1]))])
+    out.append(_learned_table(r))
     out.append("What each tree did (share of its decisions):\n\n"
                + _table(("condition", "actions"), "ll", shares))
     return "\n".join(out)
+
+
+def _learned_table(r: LoopResult) -> str:
+    """Per N, the point and the robust refit tree against the S-BT and the M-BT on the
+    child–robot distance: the paired difference [95 % CI], p; 'beats both' where it keeps
+    children closer than both (p < .05 each)."""
+    held = r.held_out
+    rows = []
+    for f in r.fits:
+        for name in (refit_name(f.sessions), robust_name(f.sessions)):
+            cells = [str(f.sessions), name.split("-")[0]]
+            wins = []
+            for against in (SYNTHESIZED, MANUAL):
+                v = held.versus(name, "mean_distance", against)
+                if v is None:
+                    cells.append("–")
+                    wins.append(False)
+                    continue
+                cells.append(_diff_text(v, "m", 2))
+                wins.append(v.paired_t.p < 0.05 and v.paired_t.diff < 0)
+            cells.append("yes" if all(wins) else "no")
+            rows.append(cells)
+    return ("**The learned trees against the S-BT and the M-BT** (child–robot distance, "
+            "learned − reference, m: paired mean difference [95 % CI], paired t p; "
+            "negative is closer)\n\n"
+            + _table(("N", "refit", "vs S-BT", "vs M-BT", "closer than both"), "rlrrc",
+                     rows))
 
 
 def _markov_table(r: LoopResult) -> str:

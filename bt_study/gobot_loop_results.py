@@ -31,7 +31,7 @@ DESIGN = ("every held-out child meets every condition in a fresh phase (robot at
           "start, the child at a free spot), with the same random stream in every condition "
           "(common random numbers)")
 EXPECTED = ("the approach per decision each tree's own model (the written one for the M-BT "
-            "and S-BT, the fitted one for a refit tree) expects of the (state, action) pairs "
+            "and S-BT, the fitted one for a refit tree and a robust refit tree) expects of the (state, action) pairs "
             "the tree took in the world")
 
 
@@ -405,8 +405,38 @@ class RefitTree:
 
 
 @dataclass(frozen=True, slots=True)
+class RobustTree:
+    """The robust refit tree of one N (`compile FITTED --robust REPORT`: the worst case over
+    the fit's 95 % intervals, a node without data at the prior's interval): the tree against
+    the S-BT (`tree`, its values in the fitted point model), and at the initial state its
+    worst case, the robust optimum, its value in the point model, the point optimum, and
+    the S-BT's and the point refit tree's worst cases over the same intervals."""
+
+    tree: RefitTree
+    robust_value: float
+    tree_worst_case: float
+    tree_point_value: float
+    point_optimal: float
+    sbt_worst_case: float
+    refit_worst_case: float
+    from_data: int
+    from_prior: int
+    moved: int  # states whose action is not optimal in the fitted point model
+    untried: tuple[str, ...]  # states (`SP·S`) whose action no data of this N tried there
+
+    def as_json(self) -> dict[str, Any]:
+        return {"tree": self.tree.as_json(), "robust_value": self.robust_value,
+                "tree_worst_case": self.tree_worst_case,
+                "tree_point_value": self.tree_point_value,
+                "point_optimal": self.point_optimal, "sbt_worst_case": self.sbt_worst_case,
+                "refit_worst_case": self.refit_worst_case,
+                "probabilistics": {"data": self.from_data, "prior": self.from_prior},
+                "moved_off_point_optimal": self.moved, "untried": list(self.untried)}
+
+
+@dataclass(frozen=True, slots=True)
 class FitResult:
-    """The model fitted to the first `sessions` sessions, and its tree."""
+    """The model fitted to the first `sessions` sessions, its tree, and its robust tree."""
 
     sessions: int
     transitions: int
@@ -416,6 +446,7 @@ class FitResult:
     errors: BySample[Errors]
     branches: tuple[NodeFit, ...]
     tree: RefitTree
+    robust: RobustTree
 
     @property
     def no_data(self) -> tuple[str, ...]:
@@ -428,7 +459,7 @@ class FitResult:
                 "nodes_with_data": self.nodes_with_data, "no_data": list(self.no_data),
                 "errors": by_sample_json(self.errors),
                 "branches": [n.as_json() for n in self.branches],
-                "tree": self.tree.as_json()}
+                "tree": self.tree.as_json(), "robust": self.robust.as_json()}
 
 
 @dataclass(frozen=True, slots=True)
@@ -521,14 +552,18 @@ class HeldOut:
     summary: Mapping[str, Summary]
     vs_sbt: Mapping[str, Mapping[str, Paired | TooFew]]  # condition → measure →
     expected: Mapping[str, Expected]  # the conditions with a model, in their order
+    vs_mbt: Mapping[str, Mapping[str, Paired | TooFew]]  # the learned trees against the M-BT
 
     def mean(self, condition: str, measure: str) -> float | None:
         d = self.summary[condition].measures[measure]
         return None if d is None else float(d.mean)
 
-    def versus(self, condition: str, measure: str) -> Paired | None:
-        """`condition` against the S-BT on `measure` (None: no comparison)."""
-        found = self.vs_sbt[condition][measure]
+    def versus(self, condition: str, measure: str, against: str = SYNTHESIZED
+               ) -> Paired | None:
+        """`condition` against the S-BT (or the M-BT) on `measure` (None: no
+        comparison)."""
+        table = self.vs_sbt if against == SYNTHESIZED else self.vs_mbt
+        found = table[condition][measure]
         return found if isinstance(found, Paired) else None
 
     def as_json(self) -> dict[str, Any]:
@@ -539,6 +574,8 @@ class HeldOut:
                 "summary": {c: s.as_json() for c, s in self.summary.items()},
                 "vs_sbt": {c: {m: v.as_json() for m, v in by.items()}
                            for c, by in self.vs_sbt.items()},
+                "vs_mbt": {c: {m: v.as_json() for m, v in by.items()}
+                           for c, by in self.vs_mbt.items()},
                 "expected_approach": {"what": EXPECTED, "by_condition": {
                     c: e.as_json() for c, e in self.expected.items()}}}
 

@@ -74,6 +74,15 @@ class Compiler:
             self._cache[text] = model
         return self._cache[text]
 
+    def robust(self, text: str, report: object, source: str) -> Model:
+        """The tree of `text` (the written model or a refit of it) optimal for the worst
+        case over a fit report's intervals (`compile --robust`); its run is the
+        `pipeline.RobustCompiled` (the robust solution, the guarantee)."""
+        from bt_synth.robust import Report
+        result = pipeline.compile_text(text, self.path, self.options, progress=self.progress,
+                                       robust=Report(report, source))
+        return Model(text, result, result.synthesis.tree)
+
     def refit(self, transitions: Sequence[Transition], prior: float) -> tuple[Fit, Model]:
         """Fit the written model's numbers to `transitions`, rewrite them in place (the
         file's comments and layout kept), and compile the fitted text."""

@@ -578,3 +578,16 @@ def guarantee(robust: Robust, point: Solution, tree: Sequence[int | None],
                   if not lo - SLACK <= v <= hi + SLACK)
     return Guarantee(float(robust.solution.optimal_values[i]), float(worst[i]),
                      float(in_point[i]), float(point.optimal_values[i]), moved, outside)
+
+
+def worst_case(catalogue: Catalogue, mdp: MDP, uncertainty: Uncertainty, discount: float,
+               tree: Sequence[int | None]) -> float:
+    """The worst case over `uncertainty` of the tree that picks `tree[s]` in each state
+    (any tree: the written model's, a point refit's), at the initial state, exactly."""
+    model = interval_mdp(catalogue, mdp, uncertainty)
+    S = mdp.n_states
+    policy = np.array([-1 if a is None else a for a in tree], dtype=np.int64)
+    pair_of = np.full((mdp.n_actions, S), -1, dtype=np.int64)
+    pair_of[model.pair_action, model.pair_state] = np.arange(len(model.pair_action))
+    values, _ = _evaluate(model, policy, pair_of, discount, np.zeros(S))
+    return float(values[mdp.initial if mdp.initial is not None else 0])

@@ -36,11 +36,13 @@ def loop_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_the_loop_writes_its_files(loop_dir: Path) -> None:
     names = sorted(p.name for p in loop_dir.iterdir())
-    assert names == [".btsynth-study", "gobot_fitted_1.ppddl", "gobot_fitted_2.ppddl",
+    assert names == [".btsynth-study", "gobot_fit_1.json", "gobot_fit_2.json",
+                     "gobot_fitted_1.ppddl", "gobot_fitted_2.ppddl",
                      "gobot_fitted_limit.ppddl", "gobot_fitted_random.ppddl", "gobot_loop.png",
                      "gobot_loop.svg",
                      "gobot_refit_1.xml", "gobot_refit_2.xml", "gobot_refit_limit.xml",
-                     "gobot_refit_random.xml", "report.md", "results.json"]
+                     "gobot_refit_random.xml", "gobot_robust_1.xml", "gobot_robust_2.xml",
+                     "report.md", "results.json"]
     results = json.loads((loop_dir / "results.json").read_text())
     assert results["study"]["sessions"] == [1, 2]  # sorted
     assert results["study"]["phase_seconds"] == 18 and results["study"]["seed"] == 2
@@ -56,7 +58,8 @@ def test_the_loop_prints_one_line_per_count(tmp_path: Path,
     assert status == 0, err
     lines = out.splitlines()
     assert re.match(r" +1 sessions: \d+ transitions \(\d+ explained\), \d+ of 24 ", lines[0])
-    assert lines[1].lstrip().startswith("2 sessions: ") and "distance" in lines[1]
+    assert lines[1].lstrip().startswith("robust: tree ") and "worst case" in lines[1]
+    assert lines[2].lstrip().startswith("2 sessions: ") and "distance" in lines[2]
     assert lines[-1].startswith("wrote ")
 
 

@@ -4,10 +4,12 @@
 the GoBot study's sessions (GoBot paper §4: control, M-BT and S-BT phases back to back) in
 the GoBot world, fits the probabilities of domains/gobot.ppddl (`--domain`) to the first N
 sessions for each N (`btsynth fit`), recompiles each fitted model, and runs every refit
-tree beside the M-BT, the S-BT and the inactive robot on a fixed set of new children
+tree, and the tree compiled for the worst case over each fit's intervals (`compile
+--robust`), beside the M-BT, the S-BT and the inactive robot on a fixed set of new children
 (`bt_study.gobot_loop`).  Writes DIR/results.json, DIR/gobot_loop.svg and .png,
-DIR/report.md, DIR/gobot_fitted_N.ppddl and DIR/gobot_refit_N.xml for each N, and the
-same for the world's own numbers (`_limit`: under the study's trees, `_random`: under a
+DIR/report.md, DIR/gobot_fitted_N.ppddl, DIR/gobot_fit_N.json (the fit's report),
+DIR/gobot_refit_N.xml and DIR/gobot_robust_N.xml for each N, and the fitted models and
+trees of the world's own numbers (`_limit`: under the study's trees, `_random`: under a
 random robot).
 """
 
@@ -112,6 +114,13 @@ def study(args: argparse.Namespace) -> int:
               f"({fitted.explained} explained), {fitted.nodes_with_data} of "
               f"{len(fitted.branches)} probabilistics with data; tree "
               f"{fitted.tree.nodes} nodes, {fitted.tree.changed} states changed{distance}")
+        r = held.versus(f"robust-{fitted.sessions}", "mean_distance")
+        robust = "" if r is None else (
+            f"; distance {r.mean_a:.2f} m (S-BT {r.mean_b:.2f} m, p = {r.paired_t.p:.3g})")
+        print(f"{'':>3}  robust: tree {fitted.robust.tree.nodes} nodes, "
+              f"{fitted.robust.tree.changed} states changed, worst case "
+              f"{fitted.robust.tree_worst_case:.3g} (S-BT {fitted.robust.sbt_worst_case:.3g})"
+              f"{robust}")
     print(f"wrote {', '.join(str(out / name) for name in output)}")
     return 0
 

@@ -120,6 +120,22 @@ def test_a_fitted_file_compiles_to_the_tree_written_beside_it(tiny: LoopRun) -> 
         assert model.xml == tiny.trees[f"refit-{key}"]
 
 
+def test_the_robust_tree_is_what_compile_robust_makes_of_the_files_beside_it(
+        tiny: LoopRun, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import cli
+    written = files(tiny)
+    for key in ("1", "2"):
+        fitted, report = tmp_path / f"gobot_fitted_{key}.ppddl", tmp_path / f"fit_{key}.json"
+        fitted.write_bytes(written[f"gobot_fitted_{key}.ppddl"])
+        report.write_bytes(written[f"gobot_fit_{key}.json"])
+        out = tmp_path / f"robust_{key}.xml"
+        assert cli.main(["compile", str(fitted), "--robust", str(report), "-o",
+                         str(out)]) == 0
+        assert from_xml(out.read_text(), str(out)) == from_xml(tiny.trees[f"robust-{key}"],
+                                                              "loop")
+    capsys.readouterr()
+
+
 def test_the_random_robot_takes_every_action_and_one_per_decision(written: Model) -> None:
     grounding = written.run.grounding
     assert grounding is not None
@@ -168,14 +184,22 @@ def test_results_have_every_part(results: dict[str, Any]) -> None:
     assert [f["sessions"] for f in results["fits"]] == [1, 2]
     held = results["held_out"]
     assert held["conditions"] == ["control", "M-BT", "S-BT", "refit-1", "refit-2",
-                                  STUDY_LIMIT, EXPLORED]
+                                  "robust-1", "robust-2", STUDY_LIMIT, EXPLORED]
     assert set(held["vs_sbt"]) == set(held["conditions"]) - {"control", "S-BT"}
+    assert set(held["vs_mbt"]) == set(held["conditions"]) - {"control", "S-BT", "M-BT"}
     for name in held["conditions"]:
         assert len(held["values"][name]["mean_distance"]) == 3
     for fitted in results["fits"]:
         assert len(fitted["branches"]) == 24 and fitted["tree"]["nodes"] > 0
         assert len(fitted["tree"]["states"]) == 9
         assert fitted["nodes_with_data"] == 24 - len(fitted["no_data"])
+        robust = fitted["robust"]  # the worst case over the fit's intervals
+        assert robust["probabilistics"] == {"data": fitted["nodes_with_data"],
+                                            "prior": len(fitted["no_data"])}
+        assert robust["tree_worst_case"] == pytest.approx(robust["robust_value"], abs=1e-9)
+        assert robust["sbt_worst_case"] <= robust["robust_value"] + 1e-9
+        assert robust["refit_worst_case"] <= robust["robust_value"] + 1e-9
+        assert robust["tree_point_value"] <= robust["point_optimal"] + 1e-9
     d = held["vs_sbt"]["refit-1"]["mean_distance"]
     assert d["paired_t"]["a"] == "refit-1" and d["paired_t"]["b"] == "S-BT"
     assert d["mean_a"] - d["mean_b"] == pytest.approx(d["paired_t"]["diff"])
@@ -209,7 +233,8 @@ def test_same_seed_same_bytes_and_another_seed_other_children(written: Model,
     for name in first:
         assert first[name] == again[name], name
     assert {"results.json", "report.md", "gobot_loop.svg", "gobot_loop.png",
-            "gobot_fitted_1.ppddl", "gobot_refit_2.xml", "gobot_refit_limit.xml"} <= set(first)
+            "gobot_fitted_1.ppddl", "gobot_refit_2.xml", "gobot_refit_limit.xml",
+            "gobot_robust_1.xml", "gobot_fit_2.json"} <= set(first)
     other = run_loop(written, MANUAL, WORLD, Settings(sessions=(1,), seed=4, seconds=20.0,
                                                       children=3, world_sessions=1,
                                                       explore_phases=1), DOMAIN)
