@@ -46,13 +46,13 @@ import math
 import re
 from collections import Counter
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
 from bt_runtime.engine import Leaf
-from bt_runtime.mocks.gobot import MOTIONS, ZONES, GobotRun, GobotWorld
+from bt_runtime.mocks.gobot import MOTIONS, WALKING, ZONES, GobotRun, GobotWorld
 from bt_runtime.mocks.gobot_config import World
 from bt_runtime.mocks.gobot_population import Child, sample_child
 from bt_runtime.spec import Node, Tree, control, leaf, model_id, to_xml
@@ -131,6 +131,7 @@ SHORT = {  # the paper's abbreviations of the conditions (§3.2)
     "(infant-robot-distance solitary-play)": "SP",
     "(infant-activity moving-toward)": "MT", "(infant-activity moving-away)": "MA",
     "(infant-activity stationary)": "S",
+    WALKING: "W",  # domains/gobot_variant.ppddl: the child is walking (a bout)
 }
 ACTION_SHORT = {  # and of the actions; sounds is "S" there too, so the reports spell actions
     "(follow)": "F", "(keep-away)": "KA", "(bubbles)": "B", "(lights)": "L", "(sounds)": "S",
@@ -626,14 +627,27 @@ class LoopRun:
     are compiled for: `btsynth compile gobot_fitted_N.ppddl --robust gobot_fit_N.json`."""
 
 
+def sensing_for(model: Model, world: World) -> World:
+    """The world, sensing what the model's state holds beyond the paper's atoms: a model
+    with `(infant-walking)` (domains/gobot_variant.ppddl) turns on `sensing.walking` (it
+    only observes: the same streams, the same children, the same runs)."""
+    atoms = {"(" + " ".join(a) + ")" for a in model.run.grounding.atoms}
+    if WALKING in atoms and not world.sensing.walking:
+        return replace(world, sensing=replace(world.sensing, walking=True))
+    return world
+
+
 def run_loop(written: Model, manual: Tree, world: World, settings: Settings, path: str,
-             progress: Progress = no_progress, sources: Mapping[str, str] | None = None
-             ) -> LoopRun:
-    """The study (see the module docstring): `written` is the model as written (its tree
-    is the S-BT), `manual` the M-BT, `path` where the model was read (for spans),
-    `sources` where the trees came from (for results.json)."""
+             progress: Progress = no_progress, sources: Mapping[str, str] | None = None,
+             sbt: Tree | None = None) -> LoopRun:
+    """The study (see the module docstring): `written` is the model as written, `manual`
+    the M-BT, `sbt` the S-BT (by default the written model's tree; another model's, such
+    as the paper's for domains/gobot_variant.ppddl), `path` where the model was read (for
+    spans), `sources` where the trees came from (for results.json)."""
     settings.check()
-    sbt = written.tree
+    world = sensing_for(written, world)
+    sbt = written.tree if sbt is None else sbt
+    reference = Model(written.text, written.run, sbt)  # the S-BT, in the written model
     trees: dict[str, Tree | None] = {CONTROL: None, MANUAL: manual, SYNTHESIZED: sbt}
     total = (3 * settings.sessions[-1] + 3 * settings.world_sessions
              + settings.explore_phases + settings.children * (5 + 2 * len(settings.sessions)))
@@ -658,7 +672,7 @@ def run_loop(written: Model, manual: Tree, world: World, settings: Settings, pat
                        for s in samples.values())
     where = contexts(written)
     cover = coverage(written, {MANUAL: manual, SYNTHESIZED: sbt})
-    fits = tuple(fit_result(r, written, explored, samples, where, cover) for r in models)
+    fits = tuple(fit_result(r, reference, explored, samples, where, cover) for r in models)
     # 4. held out
     conditions: list[tuple[str, Tree | None]] = [(CONTROL, None), (MANUAL, manual),
                                                  (SYNTHESIZED, sbt)]
@@ -676,16 +690,18 @@ def run_loop(written: Model, manual: Tree, world: World, settings: Settings, pat
         settings.seed, settings.sessions, settings.seconds, settings.hz, settings.prior,
         settings.children, settings.world_sessions, settings.explore_phases, path,
         TreeSource(sources.get(MANUAL, ""), manual.counts()["total"]),
-        TreeSource(f"compiled from {path}", written.nodes), world.as_json())
+        TreeSource(sources.get(SYNTHESIZED, f"compiled from {path}"),
+                   sbt.counts()["total"]), world.as_json())
     results = LoopResult(
         study, sessions, cover,
         BySample(*(world_sample(s, written) for s in samples.values())),
         markov(samples.study_trees, samples.random_robot), fits,
-        Limits(refit_tree(limit, written, explored), refit_tree(explored, written, explored)),
+        Limits(refit_tree(limit, reference, explored),
+               refit_tree(explored, reference, explored)),
         held_results(played, [c for c, _ in conditions], children, own))
     fitted = {str(r.sessions): r.model.text for r in models} | \
         {LIMIT: limit.text, RANDOM: explored.text}
-    xml = {SYNTHESIZED: written.xml} | {refit_name(r.sessions): r.model.xml for r in models} \
+    xml = {SYNTHESIZED: reference.xml} | {refit_name(r.sessions): r.model.xml for r in models} \
         | {robust_name(r.sessions): r.robust.xml for r in models} \
         | {STUDY_LIMIT: limit.xml, EXPLORED: explored.xml}
     reports = {str(r.sessions): r.report for r in models}

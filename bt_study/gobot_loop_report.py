@@ -71,6 +71,19 @@ def files(run: LoopRun) -> dict[str, bytes]:
     return out
 
 
+PAPER_MODEL = "gobot.ppddl"
+"""The paper's model (domains/gobot.ppddl), whose reward is the approach per decision."""
+
+
+def _paper(results: LoopResult) -> bool:
+    """Whether the loop ran on the paper's model (its reward: the approach per decision)."""
+    return results.study.domain.replace("\\", "/").rsplit("/", 1)[-1] == PAPER_MODEL
+
+
+def _reward_word(results: LoopResult) -> str:
+    return "the model's reward" if _paper(results) else "the paper model's reward"
+
+
 def _refits(results: LoopResult) -> list[str]:
     return [refit_name(n) for n in results.study.sessions]
 
@@ -154,7 +167,8 @@ def _distance(ax: Any, results: LoopResult) -> None:
 
 
 def _approach(ax: Any, results: LoopResult) -> None:
-    _held(ax, results, "approach", "The model's reward, measured in the world",
+    _held(ax, results, "approach", f"{_reward_word(results).capitalize()}, measured in "
+          "the world",
           "(toward − away) per decision")
     expected = results.held_out.expected
     names = _refits(results) + [STUDY_LIMIT, EXPLORED]
@@ -414,7 +428,7 @@ def _findings(r: LoopResult) -> str:
         if v is not None:
             parts.append(f"{name} {format_number(v.mean_a, 2)} m "
                          f"({_diff_text(v, 'm', 2)})")
-    verdict = ("no refit tree keeps children closer than the S-BT" if not closer else
+    verdict = ("no point refit tree keeps children closer than the S-BT" if not closer else
                f"{', '.join(closer)} keep children closer than the S-BT")
     if farther:
         verdict += f"; {', '.join(farther)} keep them farther"
@@ -435,9 +449,13 @@ def _findings(r: LoopResult) -> str:
     expected = r.held_out.expected
     shown = [SYNTHESIZED, MANUAL] + refits + [STUDY_LIMIT, EXPLORED]
     lines.append(
-        "- **What the model promises is not what the world pays.**  The model's reward is "
-        "the share of decisions after which the child moves toward the robot, less the "
-        "share after which it moves away.  Of the decisions each tree took held out, its "
+        ("- **What the model promises is not what the world pays.**  The model's reward is "
+         "the share of decisions after which the child moves toward the robot, less the "
+         "share after which it moves away." if _paper(r) else
+         "- **The approach per decision (the paper model's reward, not this model's).**  "
+         "The share of decisions after which the child moves toward the robot, less the "
+         "share after which it moves away.")
+        + "  Of the decisions each tree took held out, its "
         "own model (the written one for the S-BT and M-BT, the fitted one for a refit tree) "
         "expected, and the world gave: "
         + "; ".join(f"{n} {format_number(expected[n].mean, 3)} → "
@@ -453,11 +471,18 @@ def _findings(r: LoopResult) -> str:
         + ", mean discounted value over the states.)")
     lines.append(_robust_finding(r))
     better = bool(closer) and not farther
+    robust_closer, robust_farther = _verdict(r, _robusts(r))
+    both = [n for n in _robusts(r) if _beats_both(r, n)]
     lines.append(
-        "- **So, by the paper's measures, refitting to the world's own dynamics "
+        "- **So, by the paper's measures, point refitting to the world's own dynamics "
         + ("makes the tree better here"
-           if better else "does not make the tree better here") + ".**  "
-        + _time_near(r, refits))
+           if better else "does not make the tree better here") + "; "
+        + ("robust refitting does" if robust_closer and not robust_farther else
+           "robust refitting does not either" if not better else
+           "robust refitting does not")
+        + (f" ({', '.join(both)} keep children closer than both the S-BT and the M-BT)"
+           if both else "") + ".**  "
+        + _time_near(r, refits + _robusts(r)))
     return "\n".join(lines) + "\n"
 
 
@@ -494,7 +519,40 @@ def _robust_finding(r: LoopResult) -> str:
             f"tried in that state in {untried} of them; `probabilistic`s with data / at the "
             f"prior's interval: {prior}.  Worst case over the intervals from the initial "
             f"state (the guarantee), the robust tree against the S-BT and the point refit "
-            f"tree: {worst}.")
+            f"tree: {worst}.  Held out, the robust trees back away from the child (KA, KA+B) "
+            f"in {', '.join(_drives_away(r, n) for n in robusts)} of their decisions, the "
+            f"point refits in {', '.join(_drives_away(r, n) for n in _refits(r))}, the S-BT "
+            f"in {_drives_away(r, SYNTHESIZED)}." + _why_robust(r))
+
+
+def _why_robust(r: LoopResult) -> str:
+    """Where the robust trees back away less than every point refit: why."""
+    def share(name: str) -> float:
+        return sum(r.held_out.summary[name].actions.get(a, 0.0) for a in _AWAY_ACTIONS)
+
+    if max(share(n) for n in _robusts(r)) >= min(share(n) for n in _refits(r)):
+        return ""
+    return ("  An action no data tried is worth its worst case under the prior, so the "
+            "robust trees do not move to the untried keep-away the point refits choose; a "
+            "robot that does not back away keeps a child nearer (the distance the paper "
+            "measures), whatever the model's reward says.")
+
+
+def _beats_both(r: LoopResult, name: str) -> bool:
+    """`name` keeps children closer than the S-BT and the M-BT (paired t, p < .05 each)."""
+    for against in (SYNTHESIZED, MANUAL):
+        v = r.held_out.versus(name, "mean_distance", against)
+        if v is None or not (v.paired_t.p < 0.05 and v.paired_t.diff < 0):
+            return False
+    return True
+
+
+_AWAY_ACTIONS = ("(keep-away)", "(keep-away-bubbles)")
+
+
+def _drives_away(r: LoopResult, name: str) -> str:
+    share = sum(r.held_out.summary[name].actions.get(a, 0.0) for a in _AWAY_ACTIONS)
+    return f"{100 * share:.0f} %"
 
 
 def _biggest_move(fitted: FitResult) -> str:
@@ -567,7 +625,7 @@ def _keep_away(r: LoopResult) -> str:
     best = max(names, key=lambda n: _mean(r, n, "approach") or -math.inf)
     d, a = _vs(r, best, "mean_distance"), _vs(r, best, "approach")
     if d is not None and a is not None:
-        text += (f"  Held out, the tree that earns the most of the model's reward is {best} "
+        text += (f"  Held out, the tree that earns the most of {_reward_word(r)} is {best} "
                  f"({_diff_text(a, '', 3)} per decision against the S-BT), and with it the "
                  f"child–robot distance changes by {_diff_text(d, 'm', 2)}.")
     share, name = max((held.summary[n].actions.get("(keep-away)", 0.0), n)
@@ -575,7 +633,7 @@ def _keep_away(r: LoopResult) -> str:
     d, a = _vs(r, name, "mean_distance"), _vs(r, name, "approach")
     if share >= 0.25 and d is not None and a is not None:
         text += (f"  {name} keeps away in {100 * share:.0f} % of its decisions: the distance "
-                 f"changes by {_diff_text(d, 'm', 2)}, the model's reward per decision by "
+                 f"changes by {_diff_text(d, 'm', 2)}, {_reward_word(r)} per decision by "
                  f"{_diff_text(a, '', 3)}.")
     return text
 
@@ -619,7 +677,7 @@ def _why(r: LoopResult) -> str:
     study = r.world.study_trees
     cov = r.fits[-1].errors.study_trees.coverage
     explained = study.explained / study.transitions if study.transitions else 0.0
-    return (
+    first = (
         "1. **The model's reward is locomotion toward the robot, not proximity.**  "
         f"The model (`{r.study.domain}`) pays +1 for a decision after which the child "
         "moves toward the "
@@ -628,7 +686,13 @@ def _why(r: LoopResult) -> str:
         "(inviting it to follow) can earn the reward while the distance grows, and one that "
         "parks beside a child that plays in place earns nothing for it.  Refitting sharpens "
         "the model's own objective; it cannot make that objective the paper's."
-        + _keep_away(r) + "\n"
+        if _paper(r) else
+        f"1. **The model's reward is what its file says** (`{r.study.domain}`: for "
+        "domains/gobot_variant.ppddl, where the child ends up and whether it walks — what "
+        "the paper measures — not the approach per decision); the approach is measured "
+        "beside it as the paper model's reward.")
+    return (
+        first + _keep_away(r) + "\n"
         "2. **Untested branches keep the written numbers.**  The data come from two trees "
         "that take one action per state: every other action keeps its prior guess, and a "
         "fit that lowers what was tried makes what was not tried look best (optimism under "
@@ -703,8 +767,11 @@ def _depends(r: LoopResult) -> str:
         "(`population.steps_per_hour`), how motion is sensed (one 0.1 s frame against a "
         "0.02 m floor).  bench/RESULTS.md (\"How the result depends on each parameter\") "
         "shows how the S-BT and the M-BT move with each; the refit trees inherit that.\n"
-        "- **The model's structure**: its three zones and three motions, its reward "
-        "(locomotion, not distance), and the outcomes it allows per action.\n"
+        + ("- **The model's structure**: its three zones and three motions, its reward "
+           "(locomotion, not distance), and the outcomes it allows per action.\n"
+           if _paper(r) else
+           "- **The model's structure**: its state (the atoms it holds), its reward, and "
+           "the outcomes it allows per action (see its file's header).\n") +
         "- **The held-out design**: fresh phases with common random numbers (no carry-over "
         "between trees); the sessions themselves run back to back as the paper's.\n")
 
@@ -741,7 +808,8 @@ def _numbers_table(r: LoopResult) -> str:
             "|model − world| over their branches (world: the study's trees, large sample; "
             "last: against the random robot's numbers), how often the fitted 95 % interval "
             "holds the world's number, and the S-BT's / the refit tree's value (mean "
-            "discounted value over the 9 states) under the fitted model and under the "
+            f"discounted value over the {len(r.fits[0].tree.states)} states) under the "
+            "fitted model and under the "
             "random robot's model.\n\n"
             + _table(("N", "transitions", "explained", "with data", "written vs world",
                       "fitted vs world", "95 % holds", "fitted vs random robot",
@@ -822,6 +890,8 @@ def _held_table(r: LoopResult) -> str:
            "conditions), the Wilcoxon signed-rank p, and the paper's count (closer, or more).  "
            "p-values are not corrected for the several comparisons.\n"]
     for measure, (title, unit, decimals) in _MEASURES.items():
+        if measure == "approach" and not _paper(r):
+            title = title.replace("the model's reward", "the paper model's reward")
         rows = []
         for name in held.conditions:
             d = held.summary[name].measures[measure]
@@ -901,7 +971,7 @@ def _markov_table(r: LoopResult) -> str:
     return ("The successor distribution of each (state, action) with at least "
             f"{m.at_least} decisions in both samples: the world's sessions under the "
             "study's trees against the random robot's phases (total variation, χ² test of "
-            "homogeneity).  If the three atoms were the world's state, both would be the "
+            "homogeneity).  If the model's atoms were the world's state, both would be the "
             "same.\n\n"
             + _table(("state", "action", "decisions", "total variation", "p"), "llrrr", rows)
             + "\nShare of the world's transitions the model's structure can explain, per "

@@ -33,6 +33,10 @@ bubbles, lights and sounds are cues the child sees.  A drive command lasts one t
 base stops without a fresh one); a cue stays on while its action is RUNNING.  Leaves bind
 by their `name` (the PPDDL form), else their model ID, through an optional label map
 (abbreviation → PPDDL form), so the paper's M-BT and the compiled S-BT both run unchanged.
+Not the paper's: `(infant-walking)`, the child's tracked centroid moved more than
+`sensing.motion_floor` per frame on average over the last `sensing.walk_window` seconds (a
+walking bout), sensed with `sensing.walking = true` or for a tree that reads it
+(domains/gobot_variant.ppddl's state).
 The LIDAR baseline (domains/gobot_lidar.xml) uses the world's three extra leaves:
 `(obstacle-ahead)` (something within 0.45 m inside ±45° of the heading), `(drive-forward)`
 and `(turn-away)` (turn in place, away from the nearest thing ahead).
@@ -62,7 +66,8 @@ MOTIONS = ("(infant-activity moving-toward)", "(infant-activity moving-away)",
 DSI, SI, SP = 0, 1, 2
 TOWARD, AWAY, STILL = 0, 1, 2
 OBSTACLE_AHEAD = "(obstacle-ahead)"
-CONDITIONS = ZONES + MOTIONS + (OBSTACLE_AHEAD,)
+WALKING = "(infant-walking)"
+CONDITIONS = ZONES + MOTIONS + (OBSTACLE_AHEAD, WALKING)
 FOLLOW, KEEP_AWAY, FORWARD, TURN = "follow", "keep-away", "forward", "turn"
 # PPDDL action → (drive, which cues: bubbles, lights, sounds)
 ACTIONS: dict[str, tuple[str | None, tuple[bool, bool, bool]]] = {  # name → Effect
@@ -154,6 +159,11 @@ class GobotWorld(WorldProtocol):
         self._before: tuple[float, float] | None = None
         self.zone, self.motion = SP, STILL
         self._reads_lidar = False
+        self._senses_walking = world.sensing.walking
+        self.walking = False
+        # the tracked child's centroids of the last walk_window seconds (oldest first)
+        self._walk_frames = max(1, round(world.sensing.walk_window * world.tracking.hz))
+        self._trail: list[tuple[float, float]] = []
         self._effective = False
         self._atoms: tuple[str, ...] = ()
         self._scan_now()
@@ -177,6 +187,9 @@ class GobotWorld(WorldProtocol):
         if OBSTACLE_AHEAD in names and not self._reads_lidar:
             self._reads_lidar = True
             self._scan_now()
+            self._sense()
+        if WALKING in names and not self._senses_walking:
+            self._senses_walking = True
             self._sense()
 
     def observe(self) -> tuple[str, ...]:
@@ -230,6 +243,8 @@ class GobotWorld(WorldProtocol):
         if form in MOTIONS:
             motion = MOTIONS.index(form)
             return lambda leaf: self.motion == motion
+        if form == WALKING:
+            return lambda leaf: self.walking
         return lambda leaf: self.obstacle_ahead
 
     def _bind(self, registration: Registration, name: str) -> None:
@@ -364,6 +379,7 @@ class GobotWorld(WorldProtocol):
                               round(self.y + sd * draws.normal(), 3))
         self.tracked_child = (round(kid.x + sd * draws.normal(), 3),
                               round(kid.y + sd * draws.normal(), 3))
+        self._trail = (self._trail + [self.tracked_child])[-(self._walk_frames + 1):]
 
     def _sense(self) -> None:
         sensing = self.world.sensing
@@ -374,6 +390,13 @@ class GobotWorld(WorldProtocol):
         atoms = [MOTIONS[self.motion], ZONES[self.zone]]
         if self._reads_lidar and self.obstacle_ahead:
             atoms.append(OBSTACLE_AHEAD)
+        if self._senses_walking:
+            (x0, y0), (x1, y1) = self._trail[0], self._trail[-1]
+            frames = len(self._trail) - 1
+            self.walking = frames > 0 and \
+                math.hypot(x1 - x0, y1 - y0) > sensing.motion_floor * frames
+            if self.walking:
+                atoms.append(WALKING)
         self._atoms = tuple(sorted(atoms))
 
 

@@ -79,6 +79,8 @@ class Sensing:
     dsi: float
     sp: float
     motion_floor: float
+    walking: bool
+    walk_window: float
 
 
 @dataclass(frozen=True, slots=True)
@@ -143,6 +145,9 @@ class World:
         """The parameters as JSON-ready data (the log's header)."""
         data = asdict(self)
         data["durations"] = dict(self.durations)
+        if not self.sensing.walking:  # not sensed: the paper's world, as it always read
+            for key in ("walking", "walk_window"):
+                del data["sensing"][key]
         return _lists(data)  # type: ignore[return-value]
 
 
@@ -218,6 +223,7 @@ def _check_sense(world: World, params: Parameters) -> None:
     positive("robot", robot, "max_linear", "max_angular", "radius", "turn_gain")
     positive("lidar", world.lidar, "hz")
     positive("tracking", world.tracking, "hz")
+    positive("sensing", world.sensing, "walk_window")
     positive("population", pop, "radius", "speed_min", "age_sd", "steps_per_hour",
              "habituation", "recovery")
     for key in ("follow_speed", "keep_away_speed", "wander_speed"):

@@ -63,6 +63,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="symmetric Dirichlet prior of fit (default 1)")
     parser.add_argument("--manual", type=Path, default=bundled(MANUAL), metavar="TREE",
                         help="the M-BT (default domains/gobot_manual.xml)")
+    parser.add_argument("--sbt", type=Path, default=None, metavar="TREE",
+                        help="the S-BT (default: the tree compiled from --domain; with "
+                             "domains/gobot_variant.ppddl, docs/gobot.xml is the paper's)")
     world_file(parser, "GoBot world (bt_runtime/mocks/gobot_world.toml)")
     model_arguments(parser, positional=False, domain=bundled(MODEL),
                     domain_help="the model, domain and problem in one file (default "
@@ -74,7 +77,7 @@ def study(args: argparse.Namespace) -> int:
     """Run the loop, write its files, and print what it found."""
     from bt_study.gobot import CONTROL, SYNTHESIZED, GobotPhases, check_conditions
     from bt_study.gobot import MANUAL as MANUAL_NAME
-    from bt_study.gobot_loop import Settings, run_loop
+    from bt_study.gobot_loop import Settings, run_loop, sensing_for
     from bt_study.gobot_loop_report import files
     from bt_study.models import Compiler
     from bt_study.within import Condition
@@ -92,15 +95,20 @@ def study(args: argparse.Namespace) -> int:
     domain = shown(args.domain)
     written = Compiler(read_text(args.domain), domain, options_of(args),
                        progress=Meter()).written()
+    world = sensing_for(written, world)
+    sbt = written.tree if args.sbt is None else read_tree(args.sbt)
+    sources = {MANUAL_NAME: shown(args.manual)}
+    if args.sbt is not None:
+        sources[SYNTHESIZED] = shown(args.sbt)
     conditions = [Condition(CONTROL, None), Condition(MANUAL_NAME, manual, shown(args.manual)),
-                  Condition(SYNTHESIZED, written.tree, domain)]
+                  Condition(SYNTHESIZED, sbt, sources.get(SYNTHESIZED, domain))]
     check_conditions(conditions)
     for condition in conditions:  # every leaf bound before minutes of work
         GobotPhases(world).check(condition)
     meter = Meter()
     try:
         done = run_loop(written, manual, world, settings, domain, progress=meter.progress,
-                        sources={MANUAL_NAME: shown(args.manual)})
+                        sources=sources, sbt=None if args.sbt is None else sbt)
         output = files(done)
     finally:
         meter.done()
