@@ -120,6 +120,8 @@ EXPLORE_PHASES = 600
 """Five-minute phases of the random robot: about 57,000 decisions, ~800 per (state, action)."""
 TRAINING, HELD_OUT, WORLD, EXPLORE = 0, 2, 3, 4  # the seed's streams (1: training phases)
 LIMIT, RANDOM = "limit", "random"
+WRITTEN = "written"
+"""The written model's own tree, held out where the S-BT is another model's (`--sbt`)."""
 STUDY_LIMIT, EXPLORED = "refit-limit", "refit-random"
 """The trees compiled from the world's numbers: under the study's trees (the refit trees'
 limit as N grows) and under the random robot (every branch measured)."""
@@ -565,6 +567,8 @@ def _outcome(effect: str) -> str:
     atoms = [f"({a})" for a in re.findall(r"\(([\w-]+ [\w-]+)\)", effect)]
     parts = [SHORT[a] for a in atoms if a in MOTIONS] + \
         [f"→{SHORT[a]}" for a in atoms if a in ZONES]
+    if re.search(r"(?<!\(not )\(infant-walking\)", effect):  # the variant's state
+        parts.append(SHORT[WALKING])
     return " ".join(parts) or effect
 
 
@@ -648,9 +652,11 @@ def run_loop(written: Model, manual: Tree, world: World, settings: Settings, pat
     world = sensing_for(written, world)
     sbt = written.tree if sbt is None else sbt
     reference = Model(written.text, written.run, sbt)  # the S-BT, in the written model
+    own_tree = reference.tree is not written.tree  # the written model's tree is not the S-BT
     trees: dict[str, Tree | None] = {CONTROL: None, MANUAL: manual, SYNTHESIZED: sbt}
     total = (3 * settings.sessions[-1] + 3 * settings.world_sessions
-             + settings.explore_phases + settings.children * (5 + 2 * len(settings.sessions)))
+             + settings.explore_phases
+             + settings.children * (5 + 2 * len(settings.sessions) + own_tree))
     done = [0]
 
     def tick(label: str) -> None:
@@ -676,13 +682,16 @@ def run_loop(written: Model, manual: Tree, world: World, settings: Settings, pat
     # 4. held out
     conditions: list[tuple[str, Tree | None]] = [(CONTROL, None), (MANUAL, manual),
                                                  (SYNTHESIZED, sbt)]
+    if own_tree:
+        conditions.append((WRITTEN, written.tree))
     conditions += [(refit_name(r.sessions), r.model.tree) for r in models]
     conditions += [(robust_name(r.sessions), r.robust.tree) for r in models]
     conditions += [(STUDY_LIMIT, limit.tree), (EXPLORED, explored.tree)]
     children = held_out_children(world, settings.seed, settings.children)
     played = held_out(conditions, world, settings.seed, children, settings.seconds,
                       settings.hz, tick)
-    own = {MANUAL: written, SYNTHESIZED: written, STUDY_LIMIT: limit,
+    own = ({WRITTEN: written} if own_tree else {}) | {
+           MANUAL: written, SYNTHESIZED: written, STUDY_LIMIT: limit,
            EXPLORED: explored} | {refit_name(r.sessions): r.model for r in models} \
         | {robust_name(r.sessions): r.model for r in models}  # robust: the fitted model
     sources = dict(sources or {})
@@ -698,10 +707,11 @@ def run_loop(written: Model, manual: Tree, world: World, settings: Settings, pat
         markov(samples.study_trees, samples.random_robot), fits,
         Limits(refit_tree(limit, reference, explored),
                refit_tree(explored, reference, explored)),
-        held_results(played, [c for c, _ in conditions], children, own))
+        held_results(played, [c for c, _ in conditions], children, own),
+        refit_tree(written, reference, explored) if own_tree else None)
     fitted = {str(r.sessions): r.model.text for r in models} | \
         {LIMIT: limit.text, RANDOM: explored.text}
-    xml = {SYNTHESIZED: reference.xml} | {refit_name(r.sessions): r.model.xml for r in models} \
+    xml = {SYNTHESIZED: reference.xml} | ({WRITTEN: written.xml} if own_tree else {}) | {refit_name(r.sessions): r.model.xml for r in models} \
         | {robust_name(r.sessions): r.robust.xml for r in models} \
         | {STUDY_LIMIT: limit.xml, EXPLORED: explored.xml}
     reports = {str(r.sessions): r.report for r in models}

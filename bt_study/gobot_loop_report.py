@@ -24,6 +24,7 @@ from bt_study.gobot_loop import (
     LIMIT,
     RANDOM,
     STUDY_LIMIT,
+    WRITTEN,
     LoopRun,
     refit_name,
     robust_name,
@@ -44,7 +45,7 @@ _INK, _GREY = "#222222", "#9e9e9e"
 _REFIT = "#43a047"  # every refit-N tree
 _ROBUST = "#fb8c00"  # every robust-N tree
 _COLOURS = {CONTROL: "#9e9e9e", MANUAL: "#1e88e5", SYNTHESIZED: "#e53935",
-            STUDY_LIMIT: "#2e7d32", EXPLORED: "#8e24aa"}
+            WRITTEN: "#6d4c41", STUDY_LIMIT: "#2e7d32", EXPLORED: "#8e24aa"}
 _WORLDS = {STUDY_TREES: "world under the study's trees",
            RANDOM_ROBOT: "world under a random robot"}
 _MEASURES = {"mean_distance": ("child–robot distance", "m", 2),
@@ -147,7 +148,10 @@ def _held(ax: Any, results: LoopResult, measure: str, title: str, unit: str) -> 
         ax.errorbar([i + 0.28], [d.mean], yerr=[h], fmt="s", color=_ROBUST, capsize=3,
                     markersize=5, gid=f"{measure}-robust-{labels[i]}",
                     label="robust refit" if i == 0 else None)
-    for name, style in ((SYNTHESIZED, "-"), (MANUAL, "--"), (CONTROL, ":")):
+    lines = [(SYNTHESIZED, "-"), (MANUAL, "--"), (CONTROL, ":")]
+    if WRITTEN in held.conditions:
+        lines.append((WRITTEN, "-."))
+    for name, style in lines:
         d = held.summary[name].measures[measure]
         if d is not None:
             ax.axhline(d.mean, color=_COLOURS[name], linestyle=style, linewidth=1.1,
@@ -538,6 +542,30 @@ def _why_robust(r: LoopResult) -> str:
             "measures), whatever the model's reward says.")
 
 
+def _written_tree(r: LoopResult) -> str:
+    """Where the S-BT is another model's: what the written model's own tree (fitted to no
+    data) does held out, beside the refits."""
+    if WRITTEN not in r.held_out.conditions:
+        return ""
+    v = _vs(r, WRITTEN, "mean_distance")
+    m = r.held_out.versus(WRITTEN, "mean_distance", MANUAL)
+    if v is None or m is None:
+        return ""
+    last = r.fits[-1]
+    same = sum(st.refit == w.refit for st, w in zip(last.tree.states, r.written.states)) \
+        if r.written is not None else None
+    return (f"  The model's own tree as written (`{WRITTEN}`, fitted to no data) already "
+            f"keeps children at {format_number(v.mean_a, 2)} m ({_diff_text(v, 'm', 2)} "
+            f"against the S-BT, {_diff_text(m, 'm', 2)} against the M-BT)"
+            + (f"; refit-{last.sessions} takes its action in {same} of "
+               f"{len(last.tree.states)} states" if same is not None else "")
+            + ": most of what the point refits gain here is the reward and the written "
+              "guesses, not the data." if v.paired_t.p < 0.05 and v.paired_t.diff < 0 else
+            f"  The model's own tree as written (`{WRITTEN}`, fitted to no data) keeps "
+            f"children at {format_number(v.mean_a, 2)} m ({_diff_text(v, 'm', 2)} against "
+            f"the S-BT, {_diff_text(m, 'm', 2)} against the M-BT).")
+
+
 def _beats_both(r: LoopResult, name: str) -> bool:
     """`name` keeps children closer than the S-BT and the M-BT (paired t, p < .05 each)."""
     for against in (SYNTHESIZED, MANUAL):
@@ -687,10 +715,10 @@ def _why(r: LoopResult) -> str:
         "parks beside a child that plays in place earns nothing for it.  Refitting sharpens "
         "the model's own objective; it cannot make that objective the paper's."
         if _paper(r) else
-        f"1. **The model's reward is what its file says** (`{r.study.domain}`: for "
-        "domains/gobot_variant.ppddl, where the child ends up and whether it walks — what "
-        "the paper measures — not the approach per decision); the approach is measured "
-        "beside it as the paper model's reward.")
+        f"1. **The model's reward is what its file says** (`{r.study.domain}`; "
+        "domains/gobot_variant.ppddl pays for where the child ends up and whether it walks "
+        "— what the paper measures — not for the approach per decision); the approach is "
+        "measured beside it as the paper model's reward." + _written_tree(r))
     return (
         first + _keep_away(r) + "\n"
         "2. **Untested branches keep the written numbers.**  The data come from two trees "
@@ -702,7 +730,7 @@ def _why(r: LoopResult) -> str:
         "category), so an untried action is worth its worst case under ignorance; they "
         "still optimize the model's reward in the model's state (points 1 and 3).\n"
         f"3. **{_markov_heading(m)}**  " + _markov_text(m)
-        + "  What happens next depends on what the three atoms do not hold — the exact "
+        + f"  What happens next depends on what {'the three atoms' if _paper(r) else 'its atoms'} do not hold — the exact "
         f"distance, whether the child is mid-bout or resting, where the robot faces, how "
         f"habituated the child is, what the robot did before — and how those are "
         f"distributed in a state depends on the policy that led there.  So the fitted "
@@ -713,13 +741,19 @@ def _why(r: LoopResult) -> str:
         f"Optimal in the MDP is not optimal in the world, and no amount of data fixes that; "
         f"a richer state (the distance in finer steps, the child's bout, the last action) "
         f"or re-collecting with each new tree could.\n"
-        f"4. **The fit keeps the model's structure.**  Only "
-        f"{format_number(100 * explained, 0)} % of the world's transitions under the study's "
-        f"trees are ones the model can explain; the rest (a zone change after bubbles, a "
-        f"child who leaves the zone the model says follow brings it to) are counted as "
-        f"mismatches and left out.  `fit` re-weights the branches that are written; it "
-        f"cannot add the ones that are missing, and what it estimates is each branch's share "
-        f"among the transitions the structure allows.\n"
+        + (f"4. **The fit keeps the model's structure.**  Only "
+           f"{format_number(100 * explained, 0)} % of the world's transitions under the "
+           f"study's trees are ones the model can explain; the rest (a zone change after "
+           f"bubbles, a child who leaves the zone the model says follow brings it to) are "
+           f"counted as mismatches and left out.  `fit` re-weights the branches that are "
+           f"written; it cannot add the ones that are missing, and what it estimates is each "
+           f"branch's share among the transitions the structure allows.\n"
+           if explained < 0.995 else
+           f"4. **The model's structure allows what the world does.**  "
+           f"{format_number(100 * explained, 0)} % of the world's transitions under the "
+           f"study's trees are ones the model can explain (every successor is a branch), so "
+           f"the fitted numbers are the world's frequencies among all transitions.\n")
+        + 
         f"5. **The intervals{' are too narrow' if cov is not None and cov < 0.85 else ''}.**"
         f"  The Dirichlet posterior treats every decision as an independent draw; decisions "
         f"of one session share a child (its interest in each cue, its pace) and follow one "
@@ -932,20 +966,22 @@ def _learned_table(r: LoopResult) -> str:
     children closer than both (p < .05 each)."""
     held = r.held_out
     rows = []
-    for f in r.fits:
-        for name in (refit_name(f.sessions), robust_name(f.sessions)):
-            cells = [str(f.sessions), name.split("-")[0]]
-            wins = []
-            for against in (SYNTHESIZED, MANUAL):
-                v = held.versus(name, "mean_distance", against)
-                if v is None:
-                    cells.append("–")
-                    wins.append(False)
-                    continue
-                cells.append(_diff_text(v, "m", 2))
-                wins.append(v.paired_t.p < 0.05 and v.paired_t.diff < 0)
-            cells.append("yes" if all(wins) else "no")
-            rows.append(cells)
+    pairs = [(0, WRITTEN)] if WRITTEN in held.conditions else []
+    pairs += [(f.sessions, name) for f in r.fits
+              for name in (refit_name(f.sessions), robust_name(f.sessions))]
+    for n, name in pairs:
+        cells = [str(n), name.split("-")[0]]
+        wins = []
+        for against in (SYNTHESIZED, MANUAL):
+            v = held.versus(name, "mean_distance", against)
+            if v is None:
+                cells.append("–")
+                wins.append(False)
+                continue
+            cells.append(_diff_text(v, "m", 2))
+            wins.append(v.paired_t.p < 0.05 and v.paired_t.diff < 0)
+        cells.append("yes" if all(wins) else "no")
+        rows.append(cells)
     return ("**The learned trees against the S-BT and the M-BT** (child–robot distance, "
             "learned − reference, m: paired mean difference [95 % CI], paired t p; "
             "negative is closer)\n\n"

@@ -595,10 +595,16 @@ class LoopResult:
     fits: tuple[FitResult, ...]
     limits: Limits
     held_out: HeldOut
+    written: RefitTree | None = None
+    """The written model's own tree against the S-BT, where the S-BT is another model's
+    (`--sbt`); held out as `written`."""
 
     def as_json(self) -> dict[str, Any]:
-        return {"study": self.study.as_json(),
+        data = {"study": self.study.as_json(),
                 "sessions": [s.as_json() for s in self.sessions],
                 "coverage": self.coverage.as_json(), "world": by_sample_json(self.world),
                 "markov": self.markov.as_json(), "fits": [f.as_json() for f in self.fits],
                 "limits": self.limits.as_json(), "held_out": self.held_out.as_json()}
+        if self.written is not None:
+            data["written"] = self.written.as_json()
+        return data

@@ -14,7 +14,6 @@ import cli
 ROOT = Path(__file__).resolve().parents[2]
 TINY = ["--sessions", "2,1", "--phase-minutes", "0.3", "--held-out", "3",
         "--world-sessions", "1", "--explore-phases", "2"]
-DOCS = ROOT / "docs" / "gobot_loop"
 COMMITTED = (ROOT / "bench" / "RESULTS.md")
 
 
@@ -112,18 +111,21 @@ def test_the_loop_is_listed(capsys: pytest.CaptureFixture[str]) -> None:
 
 @pytest.mark.slow
 @pytest.mark.reproduce
-def test_the_committed_run_is_reproduced(tmp_path: Path) -> None:
-    """docs/gobot_loop is what the command in bench/RESULTS.md writes (4-6 minutes: `make
-    reproduce`, not `make test`)."""
+@pytest.mark.parametrize("folder", ["gobot_loop", "gobot_loop_variant"])
+def test_the_committed_run_is_reproduced(tmp_path: Path, folder: str) -> None:
+    """docs/gobot_loop (the paper's model) and docs/gobot_loop_variant
+    (domains/gobot_variant.ppddl) are what the commands in bench/RESULTS.md write (5-7
+    minutes each: `make reproduce`, not `make test`)."""
     text = COMMITTED.read_text()
-    found = re.search(r"btsynth study gobot-loop ([^\n`]*) --out docs/gobot_loop", text)
-    assert found, "bench/RESULTS.md names the command that wrote docs/gobot_loop"
+    found = re.search(rf"btsynth study gobot-loop ([^\n`]*) --out docs/{folder}(?!\w)", text)
+    assert found, f"bench/RESULTS.md names the command that wrote docs/{folder}"
     args = found.group(1).split()
     assert cli.main(["study", "gobot-loop", *args, "--out", str(tmp_path)]) == 0
-    committed = sorted(p.name for p in DOCS.iterdir())
+    docs = ROOT / "docs" / folder
+    committed = sorted(p.name for p in docs.iterdir())
     assert committed == sorted(p.name for p in tmp_path.iterdir())
     for name in committed:
-        assert (tmp_path / name).read_bytes() == (DOCS / name).read_bytes(), name
+        assert (tmp_path / name).read_bytes() == (docs / name).read_bytes(), name
 
 
 def test_the_command_defaults_are_the_studys() -> None:
@@ -132,3 +134,26 @@ def test_the_command_defaults_are_the_studys() -> None:
     assert (face.WORLD_SESSIONS, face.EXPLORE_PHASES) == (gobot_loop.WORLD_SESSIONS,
                                                         gobot_loop.EXPLORE_PHASES)
     assert face.SESSIONS == ",".join(map(str, gobot_loop.SESSIONS))
+
+
+def test_the_variant_loop_senses_walking_and_holds_out_its_written_tree(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """`--domain domains/gobot_variant.ppddl --sbt docs/gobot.xml`: the paper's S-BT, the
+    variant fitted, `(infant-walking)` sensed, the variant's own tree held out as
+    `written`."""
+    out = tmp_path / "variant"
+    status, _, err = run(["study", "gobot-loop", "--sessions", "1", "--phase-minutes", "0.2",
+                          "--held-out", "3", "--world-sessions", "1", "--explore-phases", "1",
+                          "--domain", str(ROOT / "domains" / "gobot_variant.ppddl"),
+                          "--sbt", str(ROOT / "docs" / "gobot.xml"), "--out", str(out)],
+                         capsys)
+    assert status == 0, err
+    results = json.loads((out / "results.json").read_text())
+    assert results["study"]["world"]["sensing"]["walking"] is True
+    assert results["study"]["trees"]["S-BT"]["source"].endswith("docs/gobot.xml")
+    assert results["held_out"]["conditions"][:4] == ["control", "M-BT", "S-BT", "written"]
+    assert set(results["held_out"]["vs_mbt"]) >= {"written", "refit-1", "robust-1"}
+    assert results["written"]["nodes"] > 0 and (out / "gobot_written.xml").exists()
+    assert results["fits"][0]["explained"] == results["fits"][0]["transitions"]
+    states = {s["state"] for s in results["fits"][0]["tree"]["states"]}
+    assert len(states) == 18 and "SP·S·W" in states

@@ -114,21 +114,21 @@ def study(args: argparse.Namespace) -> int:
         meter.done()
     write_study(out, output)
     held = done.results.held_out
-    for fitted in done.results.fits:
-        d = held.versus(f"refit-{fitted.sessions}", "mean_distance")
-        distance = "" if d is None else (
+    def distance(name: str) -> str:
+        d = held.versus(name, "mean_distance")
+        return "" if d is None else (
             f"; distance {d.mean_a:.2f} m (S-BT {d.mean_b:.2f} m, p = {d.paired_t.p:.3g})")
+
+    for fitted in done.results.fits:
         print(f"{fitted.sessions:>3} sessions: {fitted.transitions} transitions "
               f"({fitted.explained} explained), {fitted.nodes_with_data} of "
               f"{len(fitted.branches)} probabilistics with data; tree "
-              f"{fitted.tree.nodes} nodes, {fitted.tree.changed} states changed{distance}")
-        r = held.versus(f"robust-{fitted.sessions}", "mean_distance")
-        robust = "" if r is None else (
-            f"; distance {r.mean_a:.2f} m (S-BT {r.mean_b:.2f} m, p = {r.paired_t.p:.3g})")
+              f"{fitted.tree.nodes} nodes, {fitted.tree.changed} states changed"
+              f"{distance(f'refit-{fitted.sessions}')}")
         print(f"{'':>3}  robust: tree {fitted.robust.tree.nodes} nodes, "
               f"{fitted.robust.tree.changed} states changed, worst case "
               f"{fitted.robust.tree_worst_case:.3g} (S-BT {fitted.robust.sbt_worst_case:.3g})"
-              f"{robust}")
+              f"{distance(f'robust-{fitted.sessions}')}")
     print(f"wrote {', '.join(str(out / name) for name in output)}")
     return 0
 

@@ -1,0 +1,56 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<root BTCPP_format="4" main_tree_to_execute="GobotVariant">
+  <BehaviorTree ID="GobotVariant">
+    <Fallback>
+      <Sequence>
+        <InfantActivity_Stationary name="(infant-activity stationary)" />
+        <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
+        <Bubbles name="(bubbles)" />
+      </Sequence>
+      <Sequence>
+        <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+        <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+        <Sounds name="(sounds)" />
+      </Sequence>
+      <Sequence>
+        <InfantActivity_Stationary name="(infant-activity stationary)" />
+        <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+        <KeepAwayBubbles name="(keep-away-bubbles)" />
+      </Sequence>
+      <Sequence>
+        <Fallback>
+          <Sequence>
+            <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+            <InfantWalking name="(infant-walking)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_Stationary name="(infant-activity stationary)" />
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+          </Sequence>
+        </Fallback>
+        <FollowSounds name="(follow-sounds)" />
+      </Sequence>
+      <Sequence>
+        <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
+        <InfantWalking name="(infant-walking)" />
+        <BubblesLightsSounds name="(bubbles-lights-sounds)" />
+      </Sequence>
+      <Lights name="(lights)" />
+    </Fallback>
+  </BehaviorTree>
+  <TreeNodesModel>
+    <Action ID="Bubbles" />
+    <Action ID="BubblesLightsSounds" />
+    <Action ID="FollowSounds" />
+    <Condition ID="InfantActivity_MovingAway" />
+    <Condition ID="InfantActivity_Stationary" />
+    <Condition ID="InfantRobotDistance_DirectSocialInteraction" />
+    <Condition ID="InfantRobotDistance_SocialInteraction" />
+    <Condition ID="InfantWalking" />
+    <Action ID="KeepAwayBubbles" />
+    <Action ID="Lights" />
+    <Action ID="Sounds" />
+  </TreeNodesModel>
+</root>
