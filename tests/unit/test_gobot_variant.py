@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import importlib.util
 from pathlib import Path
+from types import ModuleType
 
 from bt_runtime.mocks.gobot_config import load_world
 from bt_study.gobot_loop import sensing_for
@@ -15,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[2]
 VARIANT = ROOT / "domains" / "gobot_variant.ppddl"
 
 
-def generator():  # type: ignore[no-untyped-def]
+def generator() -> ModuleType:
     spec = importlib.util.spec_from_file_location("gobot_variant", ROOT / "bench" /
                                                   "gobot_variant.py")
     assert spec is not None and spec.loader is not None

@@ -27,8 +27,8 @@ def run(tree: Tree | None, world: World, seed: int = 5, seconds: float = 60.0) -
 
 def test_off_by_default_and_out_of_the_worlds_json() -> None:
     assert not WORLD.sensing.walking and WORLD.sensing.walk_window == 1.0
-    assert "walking" not in WORLD.as_json()["sensing"]  # type: ignore[operator]
-    assert set(WORLD.as_json()["sensing"]) == {"dsi", "sp", "motion_floor"}  # type: ignore[arg-type]
+    sensing = WORLD.as_json()["sensing"]
+    assert isinstance(sensing, dict) and set(sensing) == {"dsi", "sp", "motion_floor"}
     assert WALKS.as_json()["sensing"] == {"dsi": 0.91, "sp": 1.83, "motion_floor": 0.02,
                                           "walking": True, "walk_window": 1.0}
     for tree in (None, SBT):
