@@ -42,6 +42,7 @@ from bt_runtime.nodes import PortSpec as PortSpec
 from bt_runtime.nodes import TickError as TickError
 from bt_runtime.spec import FAILURE as FAILURE
 from bt_runtime.spec import IDLE as IDLE
+from bt_runtime.limits import MAX_NODES, MAX_TICKS_PER_TICK
 from bt_runtime.spec import MAX_DEPTH, POST_CONDITIONS, PRE_CONDITIONS, Tree
 from bt_runtime.spec import RUNNING as RUNNING
 from bt_runtime.spec import SKIPPED as SKIPPED
@@ -49,14 +50,6 @@ from bt_runtime.spec import SUCCESS as SUCCESS
 from bt_runtime.spec import Node as Spec
 from bt_runtime.spec import Status as Status
 
-MAX_NODES = 100_000
-"""Most runtime nodes a tree is built with, SubTrees expanded (each SubTree is a copy of
-its tree, as in BT.CPP): a 3 KB file whose SubTrees double 30 times would be 2^31 nodes.
-Real trees have hundreds; a node costs about 2 KB."""
-MAX_TICKS_PER_TICK = 1_000_000
-"""Most node ticks within one tick of the root: a `Repeat num_cycles="-1"` around a
-child that succeeds at once loops inside one tick for ever (as in BT.CPP), and is refused
-when it passes this count."""
 BUILTINS = frozenset(BUILTIN_LEAVES)
 NODES = {**CONTROLS, **DECORATORS}
 """The leaves BT.CPP 4.8 has built in (a world does not bind them)."""
@@ -223,9 +216,10 @@ class Engine:
         uid = len(self.nodes)
         if uid >= self.max_nodes:
             raise self._error(spec, f"the tree has more than {self.max_nodes:,} nodes with "
-                              "its SubTrees expanded (each SubTree is a copy of its tree); "
-                              "SubTrees that each use another twice double the tree at every "
-                              "level: use each fewer times, or write the repeated part once")
+                              "its SubTrees expanded (each SubTree is a copy of its tree; "
+                              "--max-nodes lifts the limit); SubTrees that each use another "
+                              "twice double the tree at every level: use each fewer times, "
+                              "or write the repeated part once")
         if depth > MAX_DEPTH:
             raise self._error(spec, f"the tree nests more than {MAX_DEPTH} levels deep with "
                               f"its SubTrees expanded (through {' → '.join(stack[:3])}"
