@@ -24,8 +24,10 @@ from bt_study.gobot_loop import (
     LIMIT,
     RANDOM,
     STUDY_LIMIT,
+    WRITTEN,
     LoopRun,
     refit_name,
+    robust_name,
 )
 from bt_study.gobot_loop_results import (
     RANDOM_ROBOT,
@@ -41,8 +43,9 @@ from bt_study.report import format_number, format_p, format_p_value
 
 _INK, _GREY = "#222222", "#9e9e9e"
 _REFIT = "#43a047"  # every refit-N tree
+_ROBUST = "#fb8c00"  # every robust-N tree
 _COLOURS = {CONTROL: "#9e9e9e", MANUAL: "#1e88e5", SYNTHESIZED: "#e53935",
-            STUDY_LIMIT: "#2e7d32", EXPLORED: "#8e24aa"}
+            WRITTEN: "#6d4c41", STUDY_LIMIT: "#2e7d32", EXPLORED: "#8e24aa"}
 _WORLDS = {STUDY_TREES: "world under the study's trees",
            RANDOM_ROBOT: "world under a random robot"}
 _MEASURES = {"mean_distance": ("child–robot distance", "m", 2),
@@ -61,14 +64,33 @@ def files(run: LoopRun) -> dict[str, bytes]:
            "report.md": report(run.results).encode("utf-8")}
     for key, text in run.fitted.items():
         out[f"gobot_fitted_{key}.ppddl"] = text.encode("utf-8")
+    for key, text in run.reports.items():
+        out[f"gobot_fit_{key}.json"] = text.encode("utf-8")
     for name, xml in run.trees.items():
         if name != SYNTHESIZED:
             out[f"gobot_{name.replace('-', '_')}.xml"] = xml.encode("utf-8")
     return out
 
 
+PAPER_MODEL = "gobot.ppddl"
+"""The paper's model (domains/gobot.ppddl), whose reward is the approach per decision."""
+
+
+def _paper(results: LoopResult) -> bool:
+    """Whether the loop ran on the paper's model (its reward: the approach per decision)."""
+    return results.study.domain.replace("\\", "/").rsplit("/", 1)[-1] == PAPER_MODEL
+
+
+def _reward_word(results: LoopResult) -> str:
+    return "the model's reward" if _paper(results) else "the paper model's reward"
+
+
 def _refits(results: LoopResult) -> list[str]:
     return [refit_name(n) for n in results.study.sessions]
+
+
+def _robusts(results: LoopResult) -> list[str]:
+    return [robust_name(n) for n in results.study.sessions]
 
 
 def _labels(results: LoopResult) -> list[str]:
@@ -116,8 +138,20 @@ def _held(ax: Any, results: LoopResult, measure: str, title: str, unit: str) -> 
                                                         _COLOURS[EXPLORED]]
     for i, (m, h, c) in enumerate(zip(means, halves, colours)):
         ax.errorbar([i], [m], yerr=[h], fmt="o", color=c, capsize=3, markersize=5,
-                    gid=f"{measure}-refit-{labels[i]}")
-    for name, style in ((SYNTHESIZED, "-"), (MANUAL, "--"), (CONTROL, ":")):
+                    gid=f"{measure}-refit-{labels[i]}",
+                    label="point refit" if i == 0 else None)
+    for i, name in enumerate(_robusts(results)):
+        d = held.summary[name].measures[measure]
+        if d is None:
+            continue
+        h = 1.96 * d.sd / math.sqrt(d.n) if d.sd else 0.0
+        ax.errorbar([i + 0.28], [d.mean], yerr=[h], fmt="s", color=_ROBUST, capsize=3,
+                    markersize=5, gid=f"{measure}-robust-{labels[i]}",
+                    label="robust refit" if i == 0 else None)
+    lines = [(SYNTHESIZED, "-"), (MANUAL, "--"), (CONTROL, ":")]
+    if WRITTEN in held.conditions:
+        lines.append((WRITTEN, "-."))
+    for name, style in lines:
         d = held.summary[name].measures[measure]
         if d is not None:
             ax.axhline(d.mean, color=_COLOURS[name], linestyle=style, linewidth=1.1,
@@ -137,13 +171,18 @@ def _distance(ax: Any, results: LoopResult) -> None:
 
 
 def _approach(ax: Any, results: LoopResult) -> None:
-    _held(ax, results, "approach", "The model's reward, measured in the world",
+    _held(ax, results, "approach", f"{_reward_word(results).capitalize()}, measured in "
+          "the world",
           "(toward − away) per decision")
     expected = results.held_out.expected
     names = _refits(results) + [STUDY_LIMIT, EXPLORED]
     ax.plot(range(len(names)), [expected[n].mean for n in names], linestyle="none",
             marker="_", markersize=14, color=_INK, label="expected by its own model",
             gid="approach-expected")
+    robusts = _robusts(results)
+    ax.plot([i + 0.28 for i in range(len(robusts))], [expected[n].mean for n in robusts],
+            linestyle="none", marker="_", markersize=10, color=_INK,
+            gid="approach-expected-robust")
     ax.axhline(0.0, color=_GREY, linewidth=0.6)
     ax.legend(fontsize=7, frameon=False, loc="best")
 
@@ -152,11 +191,20 @@ def _sizes(ax: Any, results: LoopResult) -> None:
     trees = _trees(results)
     labels = _labels(results)
     x = list(range(len(trees)))
-    ax.bar(x, [t.nodes for t in trees], color=[_REFIT] * (len(x) - 2)
-           + [_COLOURS[STUDY_LIMIT], _COLOURS[EXPLORED]], width=0.6, gid="tree-nodes")
+    k = len(results.fits)
+    shift = [-0.17] * k + [0.0, 0.0]
+    ax.bar([i + d for i, d in zip(x, shift)], [t.nodes for t in trees],
+           color=[_REFIT] * k + [_COLOURS[STUDY_LIMIT], _COLOURS[EXPLORED]],
+           width=[0.34] * k + [0.6, 0.6], gid="tree-nodes")
+    robust = [f.robust.tree for f in results.fits]
+    ax.bar([i + 0.17 for i in range(k)], [t.nodes for t in robust], color=_ROBUST,
+           width=0.34, gid="tree-nodes-robust", label="robust refit")
     for i, t in enumerate(trees):
-        ax.text(i, t.nodes + 0.4, f"{t.changed}/{len(t.states)}", ha="center",
+        ax.text(i + shift[i], t.nodes + 0.4, f"{t.changed}", ha="center",
                 va="bottom", fontsize=7)
+    for i, t in enumerate(robust):
+        ax.text(i + 0.17, t.nodes + 0.4, f"{t.changed}", ha="center", va="bottom",
+                fontsize=7)
     sbt, mbt = results.study.synthesized.nodes, results.study.manual.nodes
     ax.axhline(sbt, color=_COLOURS[SYNTHESIZED], linewidth=1.1,
                label=f"S-BT ({sbt})", gid="nodes-sbt")
@@ -165,7 +213,8 @@ def _sizes(ax: Any, results: LoopResult) -> None:
     ax.set_xticks(x, labels)
     ax.set_xlabel("refit on N sessions · the world's numbers")
     ax.set_ylabel("nodes")
-    ax.set_title("Tree size (above: states whose action changed)")
+    ax.set_title("Tree size: point (green) and robust (orange) refits\n(above: states "
+                 "whose action is not the S-BT's)")
     ax.legend(fontsize=7, frameon=False, loc="upper left")
 
 
@@ -294,9 +343,13 @@ def _what_was_run(r: LoopResult) -> str:
         f"action and gives none.  For N = {sessions} (the first N sessions of one stream: "
         f"more data only adds), the probabilities of `{s.domain}` were fitted "
         f"(Dirichlet({format_number(s.prior, 2)}) prior; `gobot_fitted_N.ppddl`, only "
-        f"the numbers changed), recompiled (`gobot_refit_N.xml`), and run on "
-        f"{s.held_out_children} held-out children beside the S-BT ({s.synthesized.nodes}"
-        f" nodes), the M-BT ({s.manual.nodes} nodes) and the inactive robot.  "
+        f"the numbers changed), recompiled (`gobot_refit_N.xml`), and compiled again for "
+        f"the worst case over the fit's 95 % intervals — `btsynth compile "
+        f"gobot_fitted_N.ppddl --robust gobot_fit_N.json` (`gobot_robust_N.xml`), a "
+        f"`probabilistic` without data at the prior's interval — and both trees were run "
+        f"on {s.held_out_children} held-out children beside the S-BT "
+        f"({s.synthesized.nodes} nodes), the M-BT ({s.manual.nodes} nodes) and the "
+        f"inactive robot.  "
         f"{most.sessions} sessions gave {most.transitions:,} transitions, "
         f"{most.explained:,} of which the model can explain.\n\n"
         f"The world's numbers — what `fit` estimates, measured on a large sample: "
@@ -379,7 +432,7 @@ def _findings(r: LoopResult) -> str:
         if v is not None:
             parts.append(f"{name} {format_number(v.mean_a, 2)} m "
                          f"({_diff_text(v, 'm', 2)})")
-    verdict = ("no refit tree keeps children closer than the S-BT" if not closer else
+    verdict = ("no point refit tree keeps children closer than the S-BT" if not closer else
                f"{', '.join(closer)} keep children closer than the S-BT")
     if farther:
         verdict += f"; {', '.join(farther)} keep them farther"
@@ -400,9 +453,13 @@ def _findings(r: LoopResult) -> str:
     expected = r.held_out.expected
     shown = [SYNTHESIZED, MANUAL] + refits + [STUDY_LIMIT, EXPLORED]
     lines.append(
-        "- **What the model promises is not what the world pays.**  The model's reward is "
-        "the share of decisions after which the child moves toward the robot, less the "
-        "share after which it moves away.  Of the decisions each tree took held out, its "
+        ("- **What the model promises is not what the world pays.**  The model's reward is "
+         "the share of decisions after which the child moves toward the robot, less the "
+         "share after which it moves away." if _paper(r) else
+         "- **The approach per decision (the paper model's reward, not this model's).**  "
+         "The share of decisions after which the child moves toward the robot, less the "
+         "share after which it moves away.")
+        + "  Of the decisions each tree took held out, its "
         "own model (the written one for the S-BT and M-BT, the fitted one for a refit tree) "
         "expected, and the world gave: "
         + "; ".join(f"{n} {format_number(expected[n].mean, 3)} → "
@@ -416,13 +473,114 @@ def _findings(r: LoopResult) -> str:
         + ", ".join(f"N = {f.sessions}: {format_number(f.tree.fitted_model.refit, 2)} "
                     f"against {format_number(f.tree.fitted_model.sbt, 2)}" for f in fits)
         + ", mean discounted value over the states.)")
+    lines.append(_robust_finding(r))
     better = bool(closer) and not farther
+    robust_closer, robust_farther = _verdict(r, _robusts(r))
+    both = [n for n in _robusts(r) if _beats_both(r, n)]
     lines.append(
-        "- **So, by the paper's measures, refitting to the world's own dynamics "
+        "- **So, by the paper's measures, point refitting to the world's own dynamics "
         + ("makes the tree better here"
-           if better else "does not make the tree better here") + ".**  "
-        + _time_near(r, refits))
+           if better else "does not make the tree better here") + "; "
+        + ("robust refitting does" if robust_closer and not robust_farther else
+           "robust refitting does not either" if not better else
+           "robust refitting does not")
+        + (f" ({', '.join(both)} keep children closer than both the S-BT and the M-BT)"
+           if both else "") + ".**  "
+        + _time_near(r, refits + _robusts(r)))
     return "\n".join(lines) + "\n"
+
+
+def _robust_finding(r: LoopResult) -> str:
+    """The robust refits: held out against the S-BT (the issue's acceptance: never
+    significantly worse) and the M-BT, what they changed, and their worst cases."""
+    fits = r.fits
+    robusts = _robusts(r)
+    parts: list[str] = []
+    worse: list[str] = []
+    better: list[str] = []
+    for name in robusts:
+        v = _vs(r, name, "mean_distance")
+        if v is None:
+            continue
+        parts.append(f"{name} {format_number(v.mean_a, 2)} m ({_diff_text(v, 'm', 2)})")
+        if v.paired_t.p < 0.05:
+            (worse if v.paired_t.diff > 0 else better).append(name)
+    verdict = ("no robust refit tree keeps children significantly farther than the S-BT"
+               if not worse else f"{', '.join(worse)} keep children significantly farther "
+               "than the S-BT")
+    if better:
+        verdict += f"; {', '.join(better)} keep them closer"
+    changed = ", ".join(str(f.robust.tree.changed) for f in fits)
+    untried = ", ".join(str(len(f.robust.untried)) for f in fits)
+    prior = ", ".join(f"{f.robust.from_data}/{f.robust.from_prior}" for f in fits)
+    worst = "; ".join(f"N = {f.sessions}: {format_number(f.robust.tree_worst_case, 2)} "
+                      f"against {format_number(f.robust.sbt_worst_case, 2)} and "
+                      f"{format_number(f.robust.refit_worst_case, 2)}" for f in fits)
+    return (f"- **Robust refits: {verdict}** (paired t, p < .05).  Mean child–robot "
+            f"distance held out: " + "; ".join(parts) + ".  The robust trees take another "
+            f"action than the S-BT in {changed} of {len(fits[-1].robust.tree.states)} states "
+            f"(N = {', '.join(str(f.sessions) for f in fits)}), an action no data of that N "
+            f"tried in that state in {untried} of them; `probabilistic`s with data / at the "
+            f"prior's interval: {prior}.  Worst case over the intervals from the initial "
+            f"state (the guarantee), the robust tree against the S-BT and the point refit "
+            f"tree: {worst}.  Held out, the robust trees back away from the child (KA, KA+B) "
+            f"in {', '.join(_drives_away(r, n) for n in robusts)} of their decisions, the "
+            f"point refits in {', '.join(_drives_away(r, n) for n in _refits(r))}, the S-BT "
+            f"in {_drives_away(r, SYNTHESIZED)}." + _why_robust(r))
+
+
+def _why_robust(r: LoopResult) -> str:
+    """Where the robust trees back away less than every point refit: why."""
+    def share(name: str) -> float:
+        return sum(r.held_out.summary[name].actions.get(a, 0.0) for a in _AWAY_ACTIONS)
+
+    if max(share(n) for n in _robusts(r)) >= min(share(n) for n in _refits(r)):
+        return ""
+    return ("  An action no data tried is worth its worst case under the prior, so the "
+            "robust trees do not move to the untried keep-away the point refits choose; a "
+            "robot that does not back away keeps a child nearer (the distance the paper "
+            "measures), whatever the model's reward says.")
+
+
+def _written_tree(r: LoopResult) -> str:
+    """Where the S-BT is another model's: what the written model's own tree (fitted to no
+    data) does held out, beside the refits."""
+    if WRITTEN not in r.held_out.conditions:
+        return ""
+    v = _vs(r, WRITTEN, "mean_distance")
+    m = r.held_out.versus(WRITTEN, "mean_distance", MANUAL)
+    if v is None or m is None:
+        return ""
+    last = r.fits[-1]
+    same = sum(st.refit == w.refit for st, w in zip(last.tree.states, r.written.states)) \
+        if r.written is not None else None
+    return (f"  The model's own tree as written (`{WRITTEN}`, fitted to no data) already "
+            f"keeps children at {format_number(v.mean_a, 2)} m ({_diff_text(v, 'm', 2)} "
+            f"against the S-BT, {_diff_text(m, 'm', 2)} against the M-BT)"
+            + (f"; refit-{last.sessions} takes its action in {same} of "
+               f"{len(last.tree.states)} states" if same is not None else "")
+            + ": most of what the point refits gain here is the reward and the written "
+              "guesses, not the data." if v.paired_t.p < 0.05 and v.paired_t.diff < 0 else
+            f"  The model's own tree as written (`{WRITTEN}`, fitted to no data) keeps "
+            f"children at {format_number(v.mean_a, 2)} m ({_diff_text(v, 'm', 2)} against "
+            f"the S-BT, {_diff_text(m, 'm', 2)} against the M-BT).")
+
+
+def _beats_both(r: LoopResult, name: str) -> bool:
+    """`name` keeps children closer than the S-BT and the M-BT (paired t, p < .05 each)."""
+    for against in (SYNTHESIZED, MANUAL):
+        v = r.held_out.versus(name, "mean_distance", against)
+        if v is None or not (v.paired_t.p < 0.05 and v.paired_t.diff < 0):
+            return False
+    return True
+
+
+_AWAY_ACTIONS = ("(keep-away)", "(keep-away-bubbles)")
+
+
+def _drives_away(r: LoopResult, name: str) -> str:
+    share = sum(r.held_out.summary[name].actions.get(a, 0.0) for a in _AWAY_ACTIONS)
+    return f"{100 * share:.0f} %"
 
 
 def _biggest_move(fitted: FitResult) -> str:
@@ -495,7 +653,7 @@ def _keep_away(r: LoopResult) -> str:
     best = max(names, key=lambda n: _mean(r, n, "approach") or -math.inf)
     d, a = _vs(r, best, "mean_distance"), _vs(r, best, "approach")
     if d is not None and a is not None:
-        text += (f"  Held out, the tree that earns the most of the model's reward is {best} "
+        text += (f"  Held out, the tree that earns the most of {_reward_word(r)} is {best} "
                  f"({_diff_text(a, '', 3)} per decision against the S-BT), and with it the "
                  f"child–robot distance changes by {_diff_text(d, 'm', 2)}.")
     share, name = max((held.summary[n].actions.get("(keep-away)", 0.0), n)
@@ -503,7 +661,7 @@ def _keep_away(r: LoopResult) -> str:
     d, a = _vs(r, name, "mean_distance"), _vs(r, name, "approach")
     if share >= 0.25 and d is not None and a is not None:
         text += (f"  {name} keeps away in {100 * share:.0f} % of its decisions: the distance "
-                 f"changes by {_diff_text(d, 'm', 2)}, the model's reward per decision by "
+                 f"changes by {_diff_text(d, 'm', 2)}, {_reward_word(r)} per decision by "
                  f"{_diff_text(a, '', 3)}.")
     return text
 
@@ -547,7 +705,7 @@ def _why(r: LoopResult) -> str:
     study = r.world.study_trees
     cov = r.fits[-1].errors.study_trees.coverage
     explained = study.explained / study.transitions if study.transitions else 0.0
-    return (
+    first = (
         "1. **The model's reward is locomotion toward the robot, not proximity.**  "
         f"The model (`{r.study.domain}`) pays +1 for a decision after which the child "
         "moves toward the "
@@ -556,14 +714,23 @@ def _why(r: LoopResult) -> str:
         "(inviting it to follow) can earn the reward while the distance grows, and one that "
         "parks beside a child that plays in place earns nothing for it.  Refitting sharpens "
         "the model's own objective; it cannot make that objective the paper's."
-        + _keep_away(r) + "\n"
+        if _paper(r) else
+        f"1. **The model's reward is what its file says** (`{r.study.domain}`; "
+        "domains/gobot_variant.ppddl pays for where the child ends up and whether it walks "
+        "— what the paper measures — not for the approach per decision); the approach is "
+        "measured beside it as the paper model's reward." + _written_tree(r))
+    return (
+        first + _keep_away(r) + "\n"
         "2. **Untested branches keep the written numbers.**  The data come from two trees "
         "that take one action per state: every other action keeps its prior guess, and a "
         "fit that lowers what was tried makes what was not tried look best (optimism under "
         "missing data).  The compiler's guarantee — optimal in the model — then holds in a "
-        "model that is partly data and partly guess.\n"
+        "model that is partly data and partly guess.  The robust refits give those "
+        "branches the prior's interval instead (a Dirichlet(α)'s central 95 % for each "
+        "category), so an untried action is worth its worst case under ignorance; they "
+        "still optimize the model's reward in the model's state (points 1 and 3).\n"
         f"3. **{_markov_heading(m)}**  " + _markov_text(m)
-        + "  What happens next depends on what the three atoms do not hold — the exact "
+        + f"  What happens next depends on what {'the three atoms' if _paper(r) else 'its atoms'} do not hold — the exact "
         f"distance, whether the child is mid-bout or resting, where the robot faces, how "
         f"habituated the child is, what the robot did before — and how those are "
         f"distributed in a state depends on the policy that led there.  So the fitted "
@@ -574,13 +741,19 @@ def _why(r: LoopResult) -> str:
         f"Optimal in the MDP is not optimal in the world, and no amount of data fixes that; "
         f"a richer state (the distance in finer steps, the child's bout, the last action) "
         f"or re-collecting with each new tree could.\n"
-        f"4. **The fit keeps the model's structure.**  Only "
-        f"{format_number(100 * explained, 0)} % of the world's transitions under the study's "
-        f"trees are ones the model can explain; the rest (a zone change after bubbles, a "
-        f"child who leaves the zone the model says follow brings it to) are counted as "
-        f"mismatches and left out.  `fit` re-weights the branches that are written; it "
-        f"cannot add the ones that are missing, and what it estimates is each branch's share "
-        f"among the transitions the structure allows.\n"
+        + (f"4. **The fit keeps the model's structure.**  Only "
+           f"{format_number(100 * explained, 0)} % of the world's transitions under the "
+           f"study's trees are ones the model can explain; the rest (a zone change after "
+           f"bubbles, a child who leaves the zone the model says follow brings it to) are "
+           f"counted as mismatches and left out.  `fit` re-weights the branches that are "
+           f"written; it cannot add the ones that are missing, and what it estimates is each "
+           f"branch's share among the transitions the structure allows.\n"
+           if explained < 0.995 else
+           f"4. **The model's structure allows what the world does.**  "
+           f"{format_number(100 * explained, 0)} % of the world's transitions under the "
+           f"study's trees are ones the model can explain (every successor is a branch), so "
+           f"the fitted numbers are the world's frequencies among all transitions.\n")
+        + 
         f"5. **The intervals{' are too narrow' if cov is not None and cov < 0.85 else ''}.**"
         f"  The Dirichlet posterior treats every decision as an independent draw; decisions "
         f"of one session share a child (its interest in each cue, its pace) and follow one "
@@ -615,16 +788,24 @@ def _depends(r: LoopResult) -> str:
         "and the S-BT take are ever measured (the coverage table below); a second round "
         "that runs the refit tree and fits again would test its choices — the loop the "
         "paper proposes has to be run more than once.\n"
-        "- **The prior**: an untested branch keeps its written number whatever α; α only "
-        "weighs the first sessions' counts against a uniform guess.\n"
+        "- **The prior**: in the point refits an untested branch keeps its written number "
+        "whatever α, and α only weighs the first sessions' counts against a uniform guess; "
+        "in the robust refits an untested branch's interval is the prior's, so α sets how "
+        "bad an untried action may be (α = 1: Beta(1, K − 1) per category).\n"
+        "- **The uncertainty set**: the (s,a)-rectangular relaxation of `compile --robust` "
+        "(each outcome within the products of its branches' bounds) and intervals that "
+        "treat decisions as independent draws (point 5).\n"
         "- **The world's documented choices** (`bt_runtime/mocks/gobot_world.toml`): how far "
         "keep-away backs off (`robot.keep_away_range`, 1.83 m), how long an action runs "
         "before the tree decides again (`[durations]`, 2–4 s), how much children walk "
         "(`population.steps_per_hour`), how motion is sensed (one 0.1 s frame against a "
         "0.02 m floor).  bench/RESULTS.md (\"How the result depends on each parameter\") "
         "shows how the S-BT and the M-BT move with each; the refit trees inherit that.\n"
-        "- **The model's structure**: its three zones and three motions, its reward "
-        "(locomotion, not distance), and the outcomes it allows per action.\n"
+        + ("- **The model's structure**: its three zones and three motions, its reward "
+           "(locomotion, not distance), and the outcomes it allows per action.\n"
+           if _paper(r) else
+           "- **The model's structure**: its state (the atoms it holds), its reward, and "
+           "the outcomes it allows per action (see its file's header).\n") +
         "- **The held-out design**: fresh phases with common random numbers (no carry-over "
         "between trees); the sessions themselves run back to back as the paper's.\n")
 
@@ -661,7 +842,8 @@ def _numbers_table(r: LoopResult) -> str:
             "|model − world| over their branches (world: the study's trees, large sample; "
             "last: against the random robot's numbers), how often the fitted 95 % interval "
             "holds the world's number, and the S-BT's / the refit tree's value (mean "
-            "discounted value over the 9 states) under the fitted model and under the "
+            f"discounted value over the {len(r.fits[0].tree.states)} states) under the "
+            "fitted model and under the "
             "random robot's model.\n\n"
             + _table(("N", "transitions", "explained", "with data", "written vs world",
                       "fitted vs world", "95 % holds", "fitted vs random robot",
@@ -708,8 +890,9 @@ def _short_pairs(pairs: Sequence[str]) -> list[str]:
 
 
 def _trees_table(r: LoopResult) -> str:
-    trees = _trees(r)
-    labels = [f"refit-{x}" for x in _labels(r)]
+    trees = [f.tree for f in r.fits] + [f.robust.tree for f in r.fits] \
+        + [r.limits.limit, r.limits.random]
+    labels = _refits(r) + _robusts(r) + [STUDY_LIMIT, EXPLORED]
     states = [s.state for s in trees[0].states]
     mbt = dict((p.split(" ")[0], p.split(" ")[1]) for p in r.coverage.pairs[MANUAL])
     rows: list[Sequence[str]] = []
@@ -741,6 +924,8 @@ def _held_table(r: LoopResult) -> str:
            "conditions), the Wilcoxon signed-rank p, and the paper's count (closer, or more).  "
            "p-values are not corrected for the several comparisons.\n"]
     for measure, (title, unit, decimals) in _MEASURES.items():
+        if measure == "approach" and not _paper(r):
+            title = title.replace("the model's reward", "the paper model's reward")
         rows = []
         for name in held.conditions:
             d = held.summary[name].measures[measure]
@@ -769,9 +954,39 @@ def _held_table(r: LoopResult) -> str:
             shares.append([name, ", ".join(f"{_act(a)} {100 * x:.0f} %"
                                            for a, x in sorted(acts.items(),
                                                               key=lambda kv: -kv[1]))])
+    out.append(_learned_table(r))
     out.append("What each tree did (share of its decisions):\n\n"
                + _table(("condition", "actions"), "ll", shares))
     return "\n".join(out)
+
+
+def _learned_table(r: LoopResult) -> str:
+    """Per N, the point and the robust refit tree against the S-BT and the M-BT on the
+    child–robot distance: the paired difference [95 % CI], p; 'beats both' where it keeps
+    children closer than both (p < .05 each)."""
+    held = r.held_out
+    rows = []
+    pairs = [(0, WRITTEN)] if WRITTEN in held.conditions else []
+    pairs += [(f.sessions, name) for f in r.fits
+              for name in (refit_name(f.sessions), robust_name(f.sessions))]
+    for n, name in pairs:
+        cells = [str(n), name.split("-")[0]]
+        wins = []
+        for against in (SYNTHESIZED, MANUAL):
+            v = held.versus(name, "mean_distance", against)
+            if v is None:
+                cells.append("–")
+                wins.append(False)
+                continue
+            cells.append(_diff_text(v, "m", 2))
+            wins.append(v.paired_t.p < 0.05 and v.paired_t.diff < 0)
+        cells.append("yes" if all(wins) else "no")
+        rows.append(cells)
+    return ("**The learned trees against the S-BT and the M-BT** (child–robot distance, "
+            "learned − reference, m: paired mean difference [95 % CI], paired t p; "
+            "negative is closer)\n\n"
+            + _table(("N", "refit", "vs S-BT", "vs M-BT", "closer than both"), "rlrrc",
+                     rows))
 
 
 def _markov_table(r: LoopResult) -> str:
@@ -792,7 +1007,7 @@ def _markov_table(r: LoopResult) -> str:
     return ("The successor distribution of each (state, action) with at least "
             f"{m.at_least} decisions in both samples: the world's sessions under the "
             "study's trees against the random robot's phases (total variation, χ² test of "
-            "homogeneity).  If the three atoms were the world's state, both would be the "
+            "homogeneity).  If the model's atoms were the world's state, both would be the "
             "same.\n\n"
             + _table(("state", "action", "decisions", "total variation", "p"), "llrrr", rows)
             + "\nShare of the world's transitions the model's structure can explain, per "

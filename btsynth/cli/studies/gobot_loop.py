@@ -4,10 +4,12 @@
 the GoBot study's sessions (GoBot paper §4: control, M-BT and S-BT phases back to back) in
 the GoBot world, fits the probabilities of domains/gobot.ppddl (`--domain`) to the first N
 sessions for each N (`btsynth fit`), recompiles each fitted model, and runs every refit
-tree beside the M-BT, the S-BT and the inactive robot on a fixed set of new children
+tree, and the tree compiled for the worst case over each fit's intervals (`compile
+--robust`), beside the M-BT, the S-BT and the inactive robot on a fixed set of new children
 (`bt_study.gobot_loop`).  Writes DIR/results.json, DIR/gobot_loop.svg and .png,
-DIR/report.md, DIR/gobot_fitted_N.ppddl and DIR/gobot_refit_N.xml for each N, and the
-same for the world's own numbers (`_limit`: under the study's trees, `_random`: under a
+DIR/report.md, DIR/gobot_fitted_N.ppddl, DIR/gobot_fit_N.json (the fit's report),
+DIR/gobot_refit_N.xml and DIR/gobot_robust_N.xml for each N, and the fitted models and
+trees of the world's own numbers (`_limit`: under the study's trees, `_random`: under a
 random robot).
 """
 
@@ -61,6 +63,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="symmetric Dirichlet prior of fit (default 1)")
     parser.add_argument("--manual", type=Path, default=bundled(MANUAL), metavar="TREE",
                         help="the M-BT (default domains/gobot_manual.xml)")
+    parser.add_argument("--sbt", type=Path, default=None, metavar="TREE",
+                        help="the S-BT (default: the tree compiled from --domain; with "
+                             "domains/gobot_variant.ppddl, docs/gobot.xml is the paper's)")
     world_file(parser, "GoBot world (bt_runtime/mocks/gobot_world.toml)")
     model_arguments(parser, positional=False, domain=bundled(MODEL),
                     domain_help="the model, domain and problem in one file (default "
@@ -72,7 +77,7 @@ def study(args: argparse.Namespace) -> int:
     """Run the loop, write its files, and print what it found."""
     from bt_study.gobot import CONTROL, SYNTHESIZED, GobotPhases, check_conditions
     from bt_study.gobot import MANUAL as MANUAL_NAME
-    from bt_study.gobot_loop import Settings, run_loop
+    from bt_study.gobot_loop import Settings, run_loop, sensing_for
     from bt_study.gobot_loop_report import files
     from bt_study.models import Compiler
     from bt_study.within import Condition
@@ -90,28 +95,40 @@ def study(args: argparse.Namespace) -> int:
     domain = shown(args.domain)
     written = Compiler(read_text(args.domain), domain, options_of(args),
                        progress=Meter()).written()
+    world = sensing_for(written, world)
+    sbt = written.tree if args.sbt is None else read_tree(args.sbt)
+    sources = {MANUAL_NAME: shown(args.manual)}
+    if args.sbt is not None:
+        sources[SYNTHESIZED] = shown(args.sbt)
     conditions = [Condition(CONTROL, None), Condition(MANUAL_NAME, manual, shown(args.manual)),
-                  Condition(SYNTHESIZED, written.tree, domain)]
+                  Condition(SYNTHESIZED, sbt, sources.get(SYNTHESIZED, domain))]
     check_conditions(conditions)
     for condition in conditions:  # every leaf bound before minutes of work
         GobotPhases(world).check(condition)
     meter = Meter()
     try:
         done = run_loop(written, manual, world, settings, domain, progress=meter.progress,
-                        sources={MANUAL_NAME: shown(args.manual)})
+                        sources=sources, sbt=None if args.sbt is None else sbt)
         output = files(done)
     finally:
         meter.done()
     write_study(out, output)
     held = done.results.held_out
-    for fitted in done.results.fits:
-        d = held.versus(f"refit-{fitted.sessions}", "mean_distance")
-        distance = "" if d is None else (
+    def distance(name: str) -> str:
+        d = held.versus(name, "mean_distance")
+        return "" if d is None else (
             f"; distance {d.mean_a:.2f} m (S-BT {d.mean_b:.2f} m, p = {d.paired_t.p:.3g})")
+
+    for fitted in done.results.fits:
         print(f"{fitted.sessions:>3} sessions: {fitted.transitions} transitions "
               f"({fitted.explained} explained), {fitted.nodes_with_data} of "
               f"{len(fitted.branches)} probabilistics with data; tree "
-              f"{fitted.tree.nodes} nodes, {fitted.tree.changed} states changed{distance}")
+              f"{fitted.tree.nodes} nodes, {fitted.tree.changed} states changed"
+              f"{distance(f'refit-{fitted.sessions}')}")
+        print(f"{'':>3}  robust: tree {fitted.robust.tree.nodes} nodes, "
+              f"{fitted.robust.tree.changed} states changed, worst case "
+              f"{fitted.robust.tree_worst_case:.3g} (S-BT {fitted.robust.sbt_worst_case:.3g})"
+              f"{distance(f'robust-{fitted.sessions}')}")
     print(f"wrote {', '.join(str(out / name) for name in output)}")
     return 0
 
