@@ -202,12 +202,17 @@ class Parametric:
 @dataclass(frozen=True)
 class PairRows:
     """The monitored pairs' advantages A = γ P V + R − V(s) as sparse rows over V (one
-    product for all the values of the number at once): `blocks` (PAIR_BLOCK pairs each:
-    the rows γP − 1ₛ and R) for the pairs the number does not enter; for those it does
-    (`touched`), the same rows with the number's rewards (`rewards`, over its rows) and
-    entries (`entries`, over its entries into pairs) to add."""
+    product for all the values of the number at once).  The pairs the number does not
+    enter (`plain`: the rows γP − 1ₛ, `plain_reward` R) are ordered by `reach`, the
+    smallest change of the values that can make their advantage positive: A moves from
+    its written value A₀ by at most ‖γP − 1ₛ‖₁ · max|V − V₀|, so a pair reaches 0 only once
+    max|V − V₀| exceeds −A₀ / ‖γP − 1ₛ‖₁ (ties, A₀ ≥ 0, at −inf).  For the pairs it does
+    enter (`touched`), the same rows with the number's rewards (`rewards`, over its rows)
+    and entries (`entries`, over its entries into pairs) to add."""
 
-    blocks: list[tuple[sp.csr_matrix, np.ndarray]]
+    plain: sp.csr_matrix
+    plain_reward: np.ndarray
+    reach: np.ndarray
     touched: sp.csr_matrix
     touched_reward: np.ndarray
     rewards: sp.csr_matrix
@@ -732,9 +737,13 @@ class Analysis:
     def largest_many(self, problem: Parametric, thetas: list[float]) -> np.ndarray:
         """(T,): the largest advantage over π at each value, for bracketing crossings on
         a grid: one substitution for all values where D has no cycle (`Levels.solve_many`,
-        `solve_single`; none where D is empty), else one evaluation each.  Equal to `advantages(…).max()` but for the order of
-        sums (last bits); the pairs are taken a block at a time, so that no temporary
-        array is large (a fresh large array costs a page fault per page)."""
+        `solve_single`; none where D is empty), else one evaluation each.  Equal to
+        `advantages(…).max()` but for the order of sums (last bits) wherever an advantage
+        can exceed 0; elsewhere it may be lower (−inf), never above 0: a pair that the
+        values' change cannot bring to 0 is not evaluated (`PairRows.reach`), which is all
+        `_scan` asks (is any advantage above the noise?).  The pairs are taken a block at
+        a time, so that no temporary array is large (a fresh large array costs a page
+        fault per page)."""
         levels = self._levels(problem) if len(problem.solve_states) else None
         n_pairs = len(problem.pair_state)
         if (levels is None and len(problem.solve_states)) or problem.number.kind == "reward" \
@@ -773,10 +782,26 @@ class Analysis:
         pairs = problem.pairs if problem.pairs is not None else self._pair_rows(problem)
         problem.pairs = pairs
         largest = np.full(T, -np.inf)
-        for rows, reward in pairs.blocks:
-            A = rows @ V
-            A += reward[:, None]
-            np.maximum(largest, A.max(axis=0), out=largest)
+        # The plain pairs that can reach 0 at each value (`PairRows`): a prefix of them,
+        # longer where the values moved more; the values are taken in groups of similar
+        # prefixes, a block of pairs at a time.
+        moved = np.abs(V[problem.solve_states] - self.V0[problem.solve_states, None]) \
+            .max(axis=0, initial=0.0)
+        needed = np.searchsorted(pairs.reach, moved, side="left")
+        order = np.argsort(-needed, kind="stable")
+        start = 0
+        while start < T and needed[order[start]] > 0:
+            longest = int(needed[order[start]])
+            end = start
+            while end < T and 2 * needed[order[end]] > longest:
+                end += 1
+            columns = np.sort(order[start:end])
+            for k in range(0, longest, PAIR_BLOCK):
+                stop = min(k + PAIR_BLOCK, longest)
+                A = pairs.plain[k:stop] @ V[:, columns]
+                A += pairs.plain_reward[k:stop, None]
+                largest[columns] = np.maximum(largest[columns], A.max(axis=0))
+            start = end
         if pairs.touched.shape[0]:
             A = pairs.touched @ V
             A += self.gamma * (pairs.entries @ into_pairs)
@@ -811,10 +836,16 @@ class Analysis:
         rows = (self.gamma * problem.pair_base - step).tocsr()
         touched = (np.diff(rows_to_pairs.indptr) > 0) | (np.diff(entries_to_pairs.indptr) > 0)
         plain, hit = np.flatnonzero(~touched), np.flatnonzero(touched)
-        blocks = [(rows[plain[k:k + PAIR_BLOCK]], problem.pair_reward[plain[k:k + PAIR_BLOCK]])
-                  for k in range(0, len(plain), PAIR_BLOCK)]
-        return PairRows(blocks, rows[hit], problem.pair_reward[hit], rows_to_pairs[hit],
-                        entries_to_pairs[hit])
+        written = self.advantages(problem, float(problem.number.value))[plain]
+        size = np.asarray(abs(rows[plain]).sum(axis=1)).ravel()
+        reach = np.full(len(plain), np.inf)
+        reach[written >= 0] = -np.inf
+        spread = (written < 0) & (size > 0)
+        reach[spread] = -written[spread] / size[spread]
+        order = np.argsort(reach, kind="stable")
+        plain = plain[order]
+        return PairRows(rows[plain], problem.pair_reward[plain], reach[order], rows[hit],
+                        problem.pair_reward[hit], rows_to_pairs[hit], entries_to_pairs[hit])
 
     def _scatter(self, problem: Parametric, nd: int, inside: np.ndarray
                  ) -> tuple[sp.csr_matrix, ...]:

@@ -317,3 +317,76 @@ def test_the_outcome_table_by_context_equals_the_one_by_state(model: Path | None
     # and the table is not trivially the same: dropping one pair changes it
     fewer = _outcome_table(Catalogue(run.grounding), run.mdp, actions[1:], states[1:])
     assert len(fewer.row) < len(fast.row)
+
+
+# An episode of stages (acyclic but for `leap`'s self-loop): `bold` gambles on skipping a
+# stage for more reward, `careful` takes one, and which is better where moves with the
+# probabilities, through pairs they do not enter.
+STAGES = """\
+(define (domain stages)
+  (:requirements :typing :probabilistic-effects :negative-preconditions :rewards)
+  (:types stage)
+  (:predicates (at ?s - stage) (next ?a ?b - stage))
+  (:action careful
+    :parameters (?s ?t - stage)
+    :precondition (and (at ?s) (next ?s ?t))
+    :effect (and (not (at ?s)) (at ?t) (increase (reward) 1)))
+  (:action bold
+    :parameters (?s ?t ?u - stage)
+    :precondition (and (at ?s) (next ?s ?t) (next ?t ?u))
+    :effect (and (not (at ?s)) (probabilistic 0.55 (and (at ?u) (increase (reward) 2.5))
+                                              0.45 (at ?t))))
+  (:action leap
+    :parameters (?s ?t ?u - stage)
+    :precondition (and (at ?s) (next ?s ?t) (next ?t ?u))
+    :effect (and (not (at ?s))
+                 (probabilistic 0.3 (at ?u) 0.5 (and (at ?t) (increase (reward) 1.5))
+                                0.2 (at ?s)))))
+(define (problem stages-1) (:domain stages)
+  (:objects s0 s1 s2 s3 s4 s5 s6 s7 s8 s9 - stage)
+  (:init (at s0) (next s0 s1) (next s1 s2) (next s2 s3) (next s3 s4) (next s4 s5) (next s5 s6)
+         (next s6 s7) (next s7 s8) (next s8 s9))
+  (:goal (at s8)) (:goal-reward 0))
+"""
+
+
+def test_the_grid_skips_only_pairs_that_cannot_reach_zero() -> None:
+    """`largest_many` leaves out the pairs whose advantage the values' change cannot bring
+    to 0 (`PairRows.reach`): at every grid value of every probability it says "above the
+    noise" exactly where one evaluation of all the pairs does, and where that maximum is
+    near 0 it is that maximum.  Without the plain pairs (every `reach` infinite) the
+    answers change: they are what finds the crossings here."""
+    from dataclasses import replace as copy
+
+    from bt_synth.model_numbers import Catalogue
+    from bt_synth.parametric import NOISE, Analysis, limits
+    definitions = parse(STAGES, "stages.ppddl")
+    domain = next(d for d in definitions if isinstance(d, Domain))
+    problem = next(d for d in definitions if isinstance(d, Problem))
+    run = pipeline.run(domain, problem, Options(discount=1.0), until=pipeline.Stage.SOLVE)
+    analysis = Analysis(Catalogue(run.grounding), run.mdp, run.solution)
+    noise = NOISE * analysis.scale
+    numbers = [n for n in analysis.catalogue.numbers if n.kind == "probability"
+               and not n.goal and analysis._rows_of(n)]
+    assert len(numbers) == 5
+    crossings = pruned = differs = 0
+    for number in numbers:
+        moving = analysis._problem(number, analysis._rows_of(number))
+        low, high = limits(analysis.catalogue, number)
+        assert low is not None and high is not None
+        grid = analysis._grid(float(number.value), low) + analysis._grid(float(number.value),
+                                                                         high)
+        seen = analysis.largest_many(moving, grid)
+        exact = np.array([analysis.advantages(moving, t).max() for t in grid])
+        assert np.array_equal(seen > noise, exact > noise), number.where
+        assert (seen <= exact + noise).all()
+        near = exact > -0.01 * analysis.scale
+        assert np.allclose(seen[near], exact[near], rtol=0, atol=noise)
+        crossings += int((exact > noise).sum())
+        assert moving.pairs is not None
+        pruned += int(np.isfinite(moving.pairs.reach).sum())
+        blind = copy(moving, pairs=copy(moving.pairs, reach=np.full_like(
+            moving.pairs.reach, np.inf)), cache={})
+        differs += int(np.not_equal(analysis.largest_many(blind, grid) > noise,
+                                    exact > noise).sum())
+    assert crossings > 0 and pruned > 0 and differs > 0
