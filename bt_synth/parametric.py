@@ -32,7 +32,7 @@ import scipy.sparse as sp
 from bt_synth.errors import ModelError
 from bt_synth.mdp import MDP
 from bt_synth.model_numbers import Catalogue, Number
-from bt_synth.solve import TIE_TOLERANCE, Solution
+from bt_synth.solve import TIE_TOLERANCE, Solution, depths
 
 GRID = (1e-9, 1e-7, 1e-5, 1e-3, 1e-2, *(k / 48 for k in range(1, 49)))
 """Where a probability's advantages are evaluated to bracket the first crossing, as shares
@@ -396,29 +396,6 @@ def _sorted_by_row(rows: np.ndarray, cols: np.ndarray
     r = rows[order]
     starts = np.flatnonzero(np.r_[True, r[1:] != r[:-1]]) if len(r) else np.zeros(0, int)
     return r[starts], cols[order], order, starts
-
-
-def _depths(n: int, rows: np.ndarray, cols: np.ndarray) -> np.ndarray | None:
-    """The longest path from each state to one that depends on no other (self-loops do not
-    count); None when the graph has a cycle."""
-    off = rows != cols
-    graph = sp.csr_matrix((np.ones(int(off.sum())), (rows[off], cols[off])), shape=(n, n))
-    graph.sum_duplicates()
-    graph.data[:] = 1.0
-    depth = np.full(n, -1, dtype=np.int64)
-    waiting = np.asarray(graph.sum(axis=1)).ravel()  # successors not yet given a depth
-    done = np.zeros(n, dtype=bool)
-    frontier = np.flatnonzero(waiting == 0)
-    d = 0
-    while frontier.size:
-        depth[frontier] = d
-        done[frontier] = True
-        hit = np.zeros(n)
-        hit[frontier] = 1.0
-        waiting = waiting - graph @ hit  # each state's successors just given a depth
-        frontier = np.flatnonzero((waiting <= 0.5) & ~done)
-        d += 1
-    return depth if done.all() else None
 
 
 class Analysis:
@@ -884,7 +861,7 @@ class Analysis:
                 inside = problem.in_d[cols]
                 moved_rows = problem.entry_row[to_d][inside]
                 moved_cols = problem.d_local[cols[inside]]
-                depth = _depths(nd, np.concatenate([problem.system_row, moved_rows]),
+                depth = depths(nd, np.concatenate([problem.system_row, moved_rows]),
                                 np.concatenate([problem.system_col, moved_cols]))
                 if depth is not None:
                     problem.levels = Levels(nd, problem.system_row, problem.system_col,

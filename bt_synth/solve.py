@@ -136,6 +136,68 @@ def solve(mdp: MDP, discount: float = DISCOUNT, epsilon: float = EPSILON,
                     {"solve": solved - started, "polish": polished - solved})
 
 
+def depths(n: int, rows: np.ndarray, cols: np.ndarray) -> np.ndarray | None:
+    """The longest path from each of `n` states to one that depends on no other, over the
+    entries (`rows`[k] depends on `cols`[k]; self-loops do not count); None when the graph
+    has a cycle.  Kahn's layering from the sinks: a state's depth is settled when the last
+    of its successors is."""
+    off = rows != cols
+    rows, cols = rows[off], cols[off]
+    if len(rows):  # each dependency once
+        key = np.sort(rows.astype(np.int64) * n + cols)
+        key = key[np.r_[True, key[1:] != key[:-1]]]
+        rows, cols = key // n, key % n
+    waiting = np.bincount(rows, minlength=n)  # successors without a depth yet
+    order = np.argsort(cols, kind="stable")  # the dependencies by successor
+    starts = np.searchsorted(cols[order], np.arange(n + 1))
+    depth = np.full(n, -1, dtype=np.int64)
+    frontier = np.flatnonzero(waiting == 0)
+    d = 0
+    while frontier.size:
+        depth[frontier] = d
+        counts = starts[frontier + 1] - starts[frontier]
+        at = np.repeat(starts[frontier] - np.cumsum(counts) + counts, counts) \
+            + np.arange(int(counts.sum()))
+        predecessors = rows[order[at]]
+        np.subtract.at(waiting, predecessors, 1)
+        ready = np.zeros(n, dtype=bool)
+        ready[predecessors[waiting[predecessors] == 0]] = True
+        frontier = np.flatnonzero(ready)
+        d += 1
+    return depth if (depth >= 0).all() else None
+
+
+def acyclic_solve(matrix: Any, reward: np.ndarray, gamma: float) -> np.ndarray | None:
+    """V = reward + γ · matrix · V by substitution, a depth at a time (`depths`), where
+    the graph of `matrix` (CSR, S × S) has no cycle but self-loops; None where it has one.
+    Exact to rounding like LU (the sums in another order): V(s) = (r(s) + γ Σ_{j≠s} M_sj
+    V(j)) / (1 − γ M_ss), the values of the depths below already known."""
+    n = matrix.shape[0]
+    indptr, cols, data = matrix.indptr, matrix.indices, matrix.data
+    rows = np.repeat(np.arange(n), np.diff(indptr))
+    kept = data != 0
+    rows, cols, data = rows[kept], cols[kept], data[kept]
+    depth = depths(n, rows, cols)
+    if depth is None:
+        return None
+    loop = rows == cols
+    diagonal = 1.0 - gamma * np.bincount(rows[loop], weights=data[loop], minlength=n)
+    rows, cols, data = rows[~loop], cols[~loop], gamma * data[~loop]
+    by_state = np.argsort(depth, kind="stable")
+    state_bounds = np.searchsorted(depth[by_state], np.arange(int(depth.max()) + 2))
+    by_entry = np.argsort(depth[rows], kind="stable")
+    entry_bounds = np.searchsorted(depth[rows][by_entry], np.arange(int(depth.max()) + 2))
+    V = np.zeros(n)
+    total = np.asarray(reward, dtype=np.float64).copy()
+    for d in range(len(state_bounds) - 1):
+        entries = by_entry[entry_bounds[d]:entry_bounds[d + 1]]
+        if len(entries):
+            np.add.at(total, rows[entries], data[entries] * V[cols[entries]])
+        group = by_state[state_bounds[d]:state_bounds[d + 1]]
+        V[group] = total[group] / diagonal[group]
+    return V
+
+
 def improper(mdp: MDP) -> tuple[int, tuple[int, ...]] | None:
     """A state from which some policy never ends, and the actions that can keep it going;
     None when every policy reaches a terminal state or dead end with probability 1.
@@ -352,7 +414,8 @@ class _Stacked:
 
         The eigenvalues of I − γP_π lie within γ of 1, so BiCGSTAB usually converges fast;
         the direct solve is kept for small models, for a warm-started solve (`direct`: a
-        step or two from its start, often on the same acyclic system), and for when
+        step or two from its start, often on the same acyclic system, which is solved by
+        substitution where π's graph has no cycle: `acyclic_solve`), and for when
         BiCGSTAB breaks down (it does on acyclic ones) or stops short of the accuracy the optimal sets need (with γ = 1
         the eigenvalues are no longer bounded away from 0: long episodes), since on random
         models SuperLU's fill-in makes the factors nearly dense (S = 10⁴: 47 s,
@@ -361,6 +424,10 @@ class _Stacked:
         import scipy.sparse as sp
         import scipy.sparse.linalg as spla  # only where a policy is evaluated
         matrix, reward = self.restricted(policy)
+        if self.direct:
+            by_depth = acyclic_solve(matrix, reward, self.gamma)
+            if by_depth is not None:
+                return by_depth
         system = sp.identity(self.S, format="csr") - self.gamma * matrix
         if self.S > 1_000 and not self.direct:
             V, info = spla.bicgstab(system, reward, rtol=1e-13, atol=0.0, maxiter=10_000)

@@ -212,11 +212,12 @@ def _random_dag(seed: int, n: int = 300) -> tuple[np.ndarray, np.ndarray, np.nda
 
 @pytest.mark.parametrize("seed", range(5))
 def test_an_acyclic_system_solved_by_depth_equals_the_direct_solve(seed: int) -> None:
-    from bt_synth.parametric import Levels, _depths, _solve
+    from bt_synth.parametric import Levels, _solve
+    from bt_synth.solve import depths
     rows, cols, vals = _random_dag(seed)
     n, gamma = 300, 1.0
     moved = np.random.default_rng(seed + 100).random(len(rows)) < 0.2  # the number's entries
-    depth = _depths(n, rows, cols)
+    depth = depths(n, rows, cols)
     assert depth is not None
     levels = Levels(n, rows[~moved], cols[~moved], vals[~moved], rows[moved], cols[moved],
                     depth, gamma)
@@ -230,11 +231,45 @@ def test_an_acyclic_system_solved_by_depth_equals_the_direct_solve(seed: int) ->
 
 
 def test_a_cycle_has_no_depths() -> None:
-    from bt_synth.parametric import _depths
+    from bt_synth.solve import depths
     rows, cols, _ = _random_dag(0, 50)
-    assert _depths(50, rows, cols) is not None
+    assert depths(50, rows, cols) is not None
     back = (np.array([int(cols[1])]), np.array([int(rows[1])]))  # an edge back closes a cycle
-    assert _depths(50, np.concatenate([rows, back[0]]), np.concatenate([cols, back[1]])) is None
+    assert depths(50, np.concatenate([rows, back[0]]), np.concatenate([cols, back[1]])) is None
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_depths_are_the_longest_paths_and_substitution_is_the_direct_solve(seed: int) -> None:
+    """`solve.depths` against the longest path computed by recursion, and
+    `solve.acyclic_solve` (a warm-started solve's evaluation) against SuperLU."""
+    import functools
+
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
+    from bt_synth.solve import acyclic_solve, depths
+    n = 300
+    rows, cols, vals = _random_dag(seed, n)
+    successors: dict[int, set[int]] = {}
+    for r, c in zip(rows.tolist(), cols.tolist()):
+        if r != c:
+            successors.setdefault(r, set()).add(c)
+
+    @functools.cache
+    def longest(s: int) -> int:
+        return max((1 + longest(t) for t in successors.get(s, ())), default=0)
+
+    depth = depths(n, rows, cols)
+    assert depth is not None and depth.tolist() == [longest(s) for s in range(n)]
+    assert depth.max() > 3
+    matrix = sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
+    reward = np.random.default_rng(seed + 300).normal(size=n)
+    for gamma in (1.0, 0.9):
+        V = acyclic_solve(matrix, reward, gamma)
+        direct = spla.spsolve((sp.identity(n, format="csc") - gamma * matrix).tocsc(), reward)
+        assert V is not None and np.allclose(V, direct, rtol=1e-12, atol=1e-12)
+    cycle = matrix + sp.csr_matrix(([0.01], ([int(cols[1])], [int(rows[1])])), shape=(n, n))
+    assert acyclic_solve(cycle.tocsr(), reward, 0.9) is None
 
 
 @pytest.mark.slow
