@@ -149,11 +149,19 @@ def contexts(grounding: Grounding, transitions: Transitions, a: int, rows: np.nd
     if fixed is not None:
         return [(source, fixed)]
     read = mask_words(read_mask(grounding.actions[a].effect), rows.shape[1])
-    seen, inverse = np.unique(rows[source] & read, axis=0, return_inverse=True)
+    picked = rows[source] & read
+    if picked.shape[1] == 1:  # one word a state: the rows as numbers (3-4 × faster)
+        seen, inverse = np.unique(picked[:, 0], return_inverse=True)
+        seen = seen[:, None]
+    else:
+        seen, inverse = np.unique(picked, axis=0, return_inverse=True)
     if limit is not None and len(seen) > limit:
         return None
+    # Each context's positions in `source` order, from one stable sort.
     inverse = inverse.ravel()
-    return [(source[inverse == k], transitions.outcomes(a, context))
+    order = np.argsort(inverse, kind="stable")
+    bounds = np.searchsorted(inverse[order], np.arange(len(seen) + 1))
+    return [(source[order[bounds[k]:bounds[k + 1]]], transitions.outcomes(a, context))
             for k, context in enumerate(unpack(seen))]
 
 
