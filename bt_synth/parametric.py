@@ -186,6 +186,7 @@ class Parametric:
     scatter: tuple[sp.csr_matrix, ...] | None = None  # the number's parts → D and pairs
     pairs: PairRows | None = None  # the monitored pairs' advantages as sparse products
     parts: SingleParts | None = None  # `largest_many`'s products where `single` holds
+    folded: tuple[sp.csr_matrix, sp.csr_matrix, np.ndarray, np.ndarray] | None = None
 
     def sibling(self, number: Number, moves: Callable[[float], np.ndarray]) -> Parametric:
         """The same rows for another branch of the same node: everything but the number,
@@ -196,7 +197,7 @@ class Parametric:
         """Keep what `other`, a sibling, built at its evaluations (the same for both)."""
         self.levels, self.single = other.levels, other.single
         self.gather, self.scatter, self.pairs = other.gather, other.scatter, other.pairs
-        self.parts = other.parts
+        self.parts, self.folded = other.parts, other.folded
 
 
 @dataclass(frozen=True)
@@ -735,6 +736,9 @@ class Analysis:
         if problem.single is False:
             self._moved(problem, thetas[0])  # settles `problem.single`
         V = np.repeat(self.V0[:, None], T, axis=1)
+        parts: SingleParts | None = None
+        ext: np.ndarray | None = None
+        into_pairs: np.ndarray | None = None  # `single`: folded with the touched pairs
         if isinstance(problem.single, np.ndarray):
             ext = np.hstack([np.stack([problem.categories(theta) for theta in thetas]),
                              np.ones((T, 1))])  # (T, C + 1): "none" is 1
@@ -748,7 +752,6 @@ class Analysis:
             if levels is not None:  # else no value moves: V₀ throughout
                 V[problem.solve_states] = levels.solve_single(parts.moved, ext,
                                                               entry_p[parts.loops], rhs)
-            into_pairs = entry_p[parts.to_pairs] * V[parts.pair_cols]
         else:
             entry_p, row_r = self._moved_many(problem, thetas)  # (entries, T), (rows, T)
             rows_to_d, entries_to_d, _, _ = problem.scatter
@@ -780,12 +783,38 @@ class Analysis:
                 largest[columns] = np.maximum(largest[columns], A.max(axis=0))
             start = end
         if pairs.touched.shape[0]:
-            A = pairs.touched @ V
-            A += self.gamma * (pairs.entries @ into_pairs)
-            A += pairs.rewards @ row_r
+            if into_pairs is None:  # `single`: what does not move with V is linear in ext
+                assert parts is not None and ext is not None
+                if problem.folded is None:
+                    problem.folded = self._folded(problem, parts, pairs)
+                fixed, moving, at, cols = problem.folded
+                A = fixed @ ext.T
+                A += pairs.touched @ V if nd else (pairs.touched @ self.V0)[:, None]
+                if len(at):
+                    A += self.gamma * (moving @ (entry_p[at] * V[cols]))
+            else:
+                A = pairs.touched @ V
+                A += self.gamma * (pairs.entries @ into_pairs)
+                A += pairs.rewards @ row_r
             A += pairs.touched_reward[:, None]
             np.maximum(largest, A.max(axis=0), out=largest)
         return largest
+
+    def _folded(self, problem: Parametric, parts: SingleParts, pairs: PairRows
+                ) -> tuple[sp.csr_matrix, sp.csr_matrix, np.ndarray, np.ndarray]:
+        """The touched pairs' terms in the number where each outcome takes one category
+        (`single`): the rewards and the entries into states whose value does not move
+        (outside D: V₀ there) are fixed combinations of the categories' probabilities, one
+        (pairs, K) matrix; the entries into D stay (`moving` over the needed entries `at`,
+        with their successors `cols`)."""
+        assert problem.gather is not None
+        into_d = problem.in_d[parts.pair_cols]
+        still, moves = np.flatnonzero(~into_d), np.flatnonzero(into_d)
+        weights = sp.diags(self.gamma * self.V0[parts.pair_cols[still]])
+        fixed = pairs.entries[:, still] @ weights @ parts.needed[parts.to_pairs[still]] \
+            + pairs.rewards @ parts.by_row
+        return (sp.csr_matrix(fixed), pairs.entries[:, moves].tocsr(), parts.to_pairs[moves],
+                parts.pair_cols[moves])
 
     def _single_parts(self, problem: Parametric, nd: int, inside: np.ndarray
                       ) -> SingleParts:
