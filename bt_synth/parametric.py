@@ -186,7 +186,7 @@ class Parametric:
     scatter: tuple[sp.csr_matrix, ...] | None = None  # the number's parts → D and pairs
     pairs: PairRows | None = None  # the monitored pairs' advantages as sparse products
     parts: SingleParts | None = None  # `largest_many`'s products where `single` holds
-    folded: tuple[sp.csr_matrix, sp.csr_matrix, np.ndarray, np.ndarray] | None = None
+    folded: tuple[sp.csr_matrix, sp.csr_matrix, sp.csr_matrix, np.ndarray] | None = None
 
     def sibling(self, number: Number, moves: Callable[[float], np.ndarray]) -> Parametric:
         """The same rows for another branch of the same node: everything but the number,
@@ -222,20 +222,20 @@ class PairRows:
 
 @dataclass(frozen=True)
 class SingleParts:
-    """Where each outcome takes at most one of the node's categories, `largest_many` reads
-    the entries' probabilities as products with the categories' (K per value): `needed`
-    (entries, K) for the entries it reads one by one (into ¬D, into pairs, D's self-loops,
-    in entry order), `by_row` (rows, K) the rows' rewards, `moved` (entries into D, K) for
-    `Levels.solve_single`; `to_d` and `rows_to_d` add the needed entries and the rows into
-    D's right side; `loops` and `to_pairs` pick the needed ones that are self-loops and
-    entries into pairs, `pair_cols` the latter's successors."""
+    """Where each outcome takes at most one of the node's categories, every entry's
+    probability and every row's reward is a fixed combination of the categories'
+    probabilities (K per value), so `largest_many` reads them as products with those:
+    `needed` (entries, K) for the entries it reads one by one (into ¬D, into pairs, D's
+    self-loops, in entry order), `by_row` (rows, K) the rows' rewards, `moved` (entries
+    into D, K) for `Levels.solve_single`, `rhs` (|D|, K) what the number adds to D's right
+    side (its rows' rewards, its entries into ¬D times γV₀), `loops` (D's moved self-loops,
+    K); `to_pairs` picks the needed entries into pairs, `pair_cols` their successors."""
 
     needed: sp.csr_matrix
     by_row: sp.csr_matrix
     moved: sp.csr_matrix
-    to_d: sp.csr_matrix
-    rows_to_d: sp.csr_matrix
-    loops: np.ndarray
+    rhs: sp.csr_matrix
+    loops: sp.csr_matrix
     to_pairs: np.ndarray
     pair_cols: np.ndarray
 
@@ -746,12 +746,10 @@ class Analysis:
                 self._moved_many(problem, thetas[:1])  # settles `problem.gather`
                 problem.parts = self._single_parts(problem, nd, inside)
             parts = problem.parts
-            entry_p = parts.needed @ ext.T
-            row_r = parts.by_row @ ext.T
-            rhs = problem.rhs_base[:, None] + parts.rows_to_d @ row_r + parts.to_d @ entry_p
             if levels is not None:  # else no value moves: V₀ throughout
+                rhs = problem.rhs_base[:, None] + parts.rhs @ ext.T
                 V[problem.solve_states] = levels.solve_single(parts.moved, ext,
-                                                              entry_p[parts.loops], rhs)
+                                                              parts.loops @ ext.T, rhs)
         else:
             entry_p, row_r = self._moved_many(problem, thetas)  # (entries, T), (rows, T)
             rows_to_d, entries_to_d, _, _ = problem.scatter
@@ -787,11 +785,11 @@ class Analysis:
                 assert parts is not None and ext is not None
                 if problem.folded is None:
                     problem.folded = self._folded(problem, parts, pairs)
-                fixed, moving, at, cols = problem.folded
+                fixed, moving, weights, cols = problem.folded
                 A = fixed @ ext.T
                 A += pairs.touched @ V if nd else (pairs.touched @ self.V0)[:, None]
-                if len(at):
-                    A += self.gamma * (moving @ (entry_p[at] * V[cols]))
+                if len(cols):
+                    A += self.gamma * (moving @ ((weights @ ext.T) * V[cols]))
             else:
                 A = pairs.touched @ V
                 A += self.gamma * (pairs.entries @ into_pairs)
@@ -801,20 +799,20 @@ class Analysis:
         return largest
 
     def _folded(self, problem: Parametric, parts: SingleParts, pairs: PairRows
-                ) -> tuple[sp.csr_matrix, sp.csr_matrix, np.ndarray, np.ndarray]:
+                ) -> tuple[sp.csr_matrix, sp.csr_matrix, sp.csr_matrix, np.ndarray]:
         """The touched pairs' terms in the number where each outcome takes one category
         (`single`): the rewards and the entries into states whose value does not move
         (outside D: V₀ there) are fixed combinations of the categories' probabilities, one
-        (pairs, K) matrix; the entries into D stay (`moving` over the needed entries `at`,
-        with their successors `cols`)."""
+        (pairs, K) matrix; the entries into D stay (`moving`, over those entries, their
+        `weights` (entries, K) and their successors `cols`)."""
         assert problem.gather is not None
         into_d = problem.in_d[parts.pair_cols]
         still, moves = np.flatnonzero(~into_d), np.flatnonzero(into_d)
         weights = sp.diags(self.gamma * self.V0[parts.pair_cols[still]])
         fixed = pairs.entries[:, still] @ weights @ parts.needed[parts.to_pairs[still]] \
             + pairs.rewards @ parts.by_row
-        return (sp.csr_matrix(fixed), pairs.entries[:, moves].tocsr(), parts.to_pairs[moves],
-                parts.pair_cols[moves])
+        return (sp.csr_matrix(fixed), pairs.entries[:, moves].tocsr(),
+                parts.needed[parts.to_pairs[moves]], parts.pair_cols[moves])
 
     def _single_parts(self, problem: Parametric, nd: int, inside: np.ndarray
                       ) -> SingleParts:
@@ -827,9 +825,10 @@ class Analysis:
         place = np.full(len(problem.entry_row), -1, dtype=np.int64)
         place[needed] = np.arange(len(needed))
         into_pairs = np.flatnonzero(problem.entry_row >= nd)
-        return SingleParts(by_entry[needed], by_row, by_entry[np.flatnonzero(inside)],
-                           entries_to_d[:, needed].tocsr(), rows_to_d,
-                           place[np.flatnonzero(loop)], place[into_pairs],
+        weights = by_entry[needed]
+        rhs = (entries_to_d[:, needed] @ weights + rows_to_d @ by_row).tocsr()
+        return SingleParts(weights, by_row, by_entry[np.flatnonzero(inside)], rhs,
+                           weights[place[np.flatnonzero(loop)]], place[into_pairs],
                            problem.entry_col[into_pairs])
 
     def _pair_rows(self, problem: Parametric) -> PairRows:
