@@ -204,15 +204,14 @@ class Parametric:
 class PairRows:
     """The monitored pairs' advantages A = γ P V + R − V(s) as sparse rows over V (one
     product for all the values of the number at once).  The pairs the number does not
-    enter (`plain`: the rows γP − 1ₛ, `plain_reward` R) are ordered by `reach`, the
+    enter (`blocks` of PAIR_BLOCK: the rows γP − 1ₛ and R) are ordered by `reach`, the
     smallest change of the values that can make their advantage positive: A moves from
     its written value A₀ by at most ‖γP − 1ₛ‖₁ · max|V − V₀|, so a pair reaches 0 only once
     max|V − V₀| exceeds −A₀ / ‖γP − 1ₛ‖₁ (ties, A₀ ≥ 0, at −inf).  For the pairs it does
     enter (`touched`), the same rows with the number's rewards (`rewards`, over its rows)
     and entries (`entries`, over its entries into pairs) to add."""
 
-    plain: sp.csr_matrix
-    plain_reward: np.ndarray
+    blocks: list[tuple[sp.csr_matrix, np.ndarray]]
     reach: np.ndarray
     touched: sp.csr_matrix
     touched_reward: np.ndarray
@@ -774,10 +773,13 @@ class Analysis:
             while end < T and 2 * needed[order[end]] > longest:
                 end += 1
             columns = np.sort(order[start:end])
+            values = V[:, columns]
             for k in range(0, longest, PAIR_BLOCK):
-                stop = min(k + PAIR_BLOCK, longest)
-                A = pairs.plain[k:stop] @ V[:, columns]
-                A += pairs.plain_reward[k:stop, None]
+                rows, reward = pairs.blocks[k // PAIR_BLOCK]
+                if k + PAIR_BLOCK > longest:  # the last block, in part
+                    rows, reward = rows[:longest - k], reward[:longest - k]
+                A = rows @ values
+                A += reward[:, None]
                 largest[columns] = np.maximum(largest[columns], A.max(axis=0))
             start = end
         if pairs.touched.shape[0]:
@@ -849,8 +851,10 @@ class Analysis:
         reach[spread] = -written[spread] / size[spread]
         order = np.argsort(reach, kind="stable")
         plain = plain[order]
-        return PairRows(rows[plain], problem.pair_reward[plain], reach[order], rows[hit],
-                        problem.pair_reward[hit], rows_to_pairs[hit], entries_to_pairs[hit])
+        blocks = [(rows[plain[k:k + PAIR_BLOCK]], problem.pair_reward[plain[k:k + PAIR_BLOCK]])
+                  for k in range(0, len(plain), PAIR_BLOCK)]
+        return PairRows(blocks, reach[order], rows[hit], problem.pair_reward[hit],
+                        rows_to_pairs[hit], entries_to_pairs[hit])
 
     def _scatter(self, problem: Parametric, nd: int, inside: np.ndarray
                  ) -> tuple[sp.csr_matrix, ...]:
