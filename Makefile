@@ -1,10 +1,11 @@
 # Quick start: `make demo` installs btsynth and runs it on the bundled GoBot model;
-# `make test` installs it with its test dependencies and runs the tests.
+# `make test` installs it with its test dependencies and runs the tests a change needs
+# (all but the slow ones); `make check` runs the slow ones too: it is what CI runs.
 PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 
-.PHONY: demo test reproduce install bench clean
+.PHONY: demo test check reproduce install bench clean
 
 $(BIN)/btsynth: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -22,6 +23,9 @@ demo: install
 	$(BIN)/btsynth simulate gobot out/gobot.xml --duration 8 --seed 1 --svg out/gobot_run.svg
 
 test: install
+	$(BIN)/python -m pytest -q -n auto -m "not slow and not reproduce"
+
+check: install
 	$(BIN)/python -m pytest -q -n auto -m "not reproduce"
 
 reproduce: install
