@@ -3,14 +3,18 @@ measures and whose state adds what the loop's Markov check asked for (issue 23, 
 
     .venv/bin/python bench/gobot_variant.py            # rewrites domains/gobot_variant.ppddl
 
-The state: the paper's zone and motion atoms and `(infant-walking)` (the world's
-`sensing.walking`: the child's tracked centroid moved more than 0.2 m over the last second).
-Every action has one `probabilistic` per state (18), over all 18 successor states, so `fit`
-explains every transition the world makes and estimates each (state, action) on its own.
-The written numbers: 0.9 × the paper's model (domains/gobot.ppddl, its compiled successor
-distribution for the same zone and motion) × a guess of the walking successor (a child
-seen moving in the last frame is walking with 0.8, a standing one with 0.2), + 0.1 spread
-evenly over the 18 successors — the paper's guesses, with every successor possible.  The
+The state: the paper's zone and motion atoms, `(infant-walking)` (the world's
+`sensing.walking`: the child's tracked centroid moved more than 0.2 m over the last second)
+and `(robot-last-action A)` (the world's `sensing.last_action`: the last of the paper's
+eight actions that ended; none before the first): 18 × 9 = 162 states.  Each action sets
+its own `robot-last-action` and clears the others, and has one `probabilistic` per state
+(162), over the 18 (zone, motion, walking) successors, so `fit` explains every transition
+the world makes and estimates each (state, action) on its own.  The written numbers do not
+depend on the last action (fitting learns whether it matters): 0.9 × the paper's model
+(domains/gobot.ppddl, its compiled successor distribution for the same zone and motion) × a
+guess of the walking successor (a child seen moving in the last frame is walking with 0.8, a
+standing one with 0.2), + 0.1 spread evenly over the 18 successors — the paper's guesses,
+with every successor possible.  The
 reward (chosen before any run, not tuned): +1 when the child ends within 0.91 m (DSI),
 +0.5 within 1.83 m (SI: the paper's "time near"), +0.5 when it ends walking (its
 ambulatory movement), less the paper's action costs (0.05 a cue, 0.1 a drive, 0.15 a
@@ -21,6 +25,7 @@ from __future__ import annotations
 
 import sys
 from fractions import Fraction
+from itertools import product
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -84,35 +89,42 @@ def reward(zone: str, walking: bool) -> Fraction:
     return NEAR[zone] + (WALK_REWARD if walking else 0)
 
 
+def after(last: str | None) -> str:
+    """The condition on the robot's last action (None: it has done nothing yet)."""
+    if last is None:
+        return "(forall (?b - behaviour) (not (robot-last-action ?b)))"
+    return f"(robot-last-action {last})"
+
+
 def text() -> str:
     paper = paper_successors()
     successors = [(z, m, w) for z in ZONES for m in MOTIONS for w in (True, False)]
     lines = [HEADER]
     for action, cost in COSTS.items():
         lines.append(f"  (:action {action}")
-        lines.append(f"    :effect (and (decrease (reward) {cost})")
-        for z in ZONES:
-            for m in MOTIONS:
-                for w in (True, False):
-                    walk = "(infant-walking)" if w else "(not (infant-walking))"
-                    lines.append(f"      (when (and (infant-robot-distance {z}) "
-                                 f"(infant-activity {m}) {walk})")
-                    dist = paper[(action, z, m)]
-                    values = []
-                    for z2, m2, w2 in successors:
-                        walks = float(WALKS[m2]) if w2 else 1 - float(WALKS[m2])
-                        values.append(0.9 * dist.get((z2, m2), 0.0) * walks + 0.1 / 18)
-                    numbers = rounded(values)
-                    for k, ((z2, m2, w2), p) in enumerate(zip(successors, numbers)):
-                        r = reward(z2, w2)
-                        parts = [f"(infant-robot-distance {z2})", f"(infant-activity {m2})",
-                                 "(infant-walking)" if w2 else "(not (infant-walking))"]
-                        if r:
-                            parts.append(f"(increase (reward) {float(r):g})")
-                        lead = "        (probabilistic " if k == 0 else "                       "
-                        end = ")" if k == len(successors) - 1 else ""
-                        lines.append(f"{lead}{p} (and {' '.join(parts)}){end}")
-                    lines[-1] += ")"
+        others = " ".join(f"(not (robot-last-action {b}))" for b in COSTS if b != action)
+        lines.append(f"    :effect (and (decrease (reward) {cost}) (robot-last-action {action})")
+        lines.append(f"      {others}")
+        for last, z, m, w in product((*COSTS, None), ZONES, MOTIONS, (True, False)):
+            walk = "(infant-walking)" if w else "(not (infant-walking))"
+            lines.append(f"      (when (and (infant-robot-distance {z}) "
+                         f"(infant-activity {m}) {walk} {after(last)})")
+            dist = paper[(action, z, m)]
+            values = []
+            for z2, m2, w2 in successors:
+                walks = float(WALKS[m2]) if w2 else 1 - float(WALKS[m2])
+                values.append(0.9 * dist.get((z2, m2), 0.0) * walks + 0.1 / 18)
+            numbers = rounded(values)
+            for k, ((z2, m2, w2), p) in enumerate(zip(successors, numbers)):
+                r = reward(z2, w2)
+                parts = [f"(infant-robot-distance {z2})", f"(infant-activity {m2})",
+                         "(infant-walking)" if w2 else "(not (infant-walking))"]
+                if r:
+                    parts.append(f"(increase (reward) {float(r):g})")
+                lead = "        (probabilistic " if k == 0 else "                       "
+                end = ")" if k == len(successors) - 1 else ""
+                lines.append(f"{lead}{p} (and {' '.join(parts)}){end}")
+            lines[-1] += ")"
         lines[-1] += "))"
         lines.append("")
     lines.append(")\n")
@@ -127,37 +139,46 @@ HEADER = """\
 ; edit that, not this file.
 ;
 ; State: the paper's zone (DSI < 0.91 m <= SI <= 1.83 m < SP) and motion (toward, away,
-; stationary, from one tracker frame), and (infant-walking): the child's tracked centroid
-; moved more than 0.2 m over the last second (the GoBot world senses it with
-; sensing.walking = true; `btsynth study gobot-loop` turns it on for a model that has it).
-; Of the features tried against the loop's Markov check (the world under the study's trees
-; against a random robot, same (state, action)), a walking bout did most for the fewest
-; states; see docs/gobot_loop_variant/report.md for what the check says of this state.
+; stationary, from one tracker frame); (infant-walking): the child's tracked centroid moved
+; more than 0.2 m over the last second (the GoBot world's sensing.walking); and
+; (robot-last-action A): the last of the paper's eight actions that ended, none before the
+; first (sensing.last_action: what the robot knows of what it did).  `btsynth study
+; gobot-loop` turns both on for a model that has them.  18 x 9 = 162 states.  Of the
+; features tried against the loop's Markov check (the world under the study's trees against
+; a random robot, same (state, action); bench/RESULTS.md), walking and the last action
+; together left the fewest pairs that differ; the check still finds some (see
+; docs/gobot_loop_variant/report.md).
 ;
 ; Reward, per decision, by where it leaves the child: +1 within 0.91 m (direct social
 ; interaction), +0.5 within 1.83 m (social interaction: the paper's "time near"), +0.5 when
 ; it is walking (the paper's ambulatory movement); less each action's effort as in
 ; domains/gobot.ppddl (0.05 a cue, 0.1 a drive, 0.15 a combination).  Chosen before any run.
 ;
-; Numbers: every action has one probabilistic per state (18), over all 18 successors, so
-; `fit` explains every transition and estimates each (state, action) on its own.  Written:
-; 0.9 x the paper's model's successor distribution for the same zone and motion x a guess of
-; walking next (0.8 after a moving frame, 0.2 after a still one), + 0.1 spread over the 18
-; successors: the paper's guesses, every successor possible.  Fitted to no child.
+; Numbers: every action sets its own robot-last-action and has one probabilistic per state
+; (162), over the 18 (zone, motion, walking) successors, so `fit` explains every transition
+; and estimates each (state, action) on its own.  Written: 0.9 x the paper's model's
+; successor distribution for the same zone and motion x a guess of walking next (0.8 after a
+; moving frame, 0.2 after a still one), + 0.1 spread over the 18 successors, whatever the
+; last action: the paper's guesses, every successor possible.  Fitted to no child.
 (define (domain gobot-variant)
   (:requirements :typing :negative-preconditions :disjunctive-preconditions
-                 :conditional-effects :probabilistic-effects :rewards :constraints)
-  (:types activity distance)
+                 :universal-preconditions :conditional-effects :probabilistic-effects
+                 :rewards :constraints)
+  (:types activity distance behaviour)
   (:constants
     moving-away moving-toward stationary - activity
-    direct-social-interaction social-interaction solitary-play - distance)
+    direct-social-interaction social-interaction solitary-play - distance
+    follow keep-away bubbles lights sounds keep-away-bubbles follow-sounds
+    bubbles-lights-sounds - behaviour)
   (:predicates
     (infant-activity ?a - activity)
     (infant-robot-distance ?d - distance)
-    (infant-walking))
+    (infant-walking)
+    (robot-last-action ?b - behaviour))
   (:constraints
     (and (forall (?a - activity) (at-most-once (infant-activity ?a)))
-         (forall (?d - distance) (at-most-once (infant-robot-distance ?d)))))
+         (forall (?d - distance) (at-most-once (infant-robot-distance ?d)))
+         (forall (?b - behaviour) (at-most-once (robot-last-action ?b)))))
 """
 
 PROBLEM = """\

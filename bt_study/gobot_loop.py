@@ -52,7 +52,14 @@ from typing import Any
 import numpy as np
 
 from bt_runtime.engine import Leaf
-from bt_runtime.mocks.gobot import MOTIONS, WALKING, ZONES, GobotRun, GobotWorld
+from bt_runtime.mocks.gobot import (
+    LAST_ACTIONS,
+    MOTIONS,
+    WALKING,
+    ZONES,
+    GobotRun,
+    GobotWorld,
+)
 from bt_runtime.mocks.gobot_config import World
 from bt_runtime.mocks.gobot_population import Child, sample_child
 from bt_runtime.spec import Node, Tree, control, leaf, model_id, to_xml
@@ -139,6 +146,8 @@ ACTION_SHORT = {  # and of the actions; sounds is "S" there too, so the reports 
     "(follow)": "F", "(keep-away)": "KA", "(bubbles)": "B", "(lights)": "L", "(sounds)": "S",
     "(keep-away-bubbles)": "KA+B", "(follow-sounds)": "F+S", "(bubbles-lights-sounds)": "B+L+S",
 }
+SHORT |= {  # domains/gobot_variant.ppddl: the robot's last action, as `after-KA+B`
+    form: "after-" + ACTION_SHORT["(" + form.split()[1]] for form in LAST_ACTIONS}
 
 
 def refit_name(n: int) -> str:
@@ -348,12 +357,13 @@ def coverage(model: Model, trees: Mapping[str, Tree]) -> Coverage:
     """Which (state, action) pairs each tree takes, and so which nodes its data informs."""
     mdp, solution = model.run.mdp, model.run.solution
     where = contexts(model)
+    catalogue = Catalogue(model.run.grounding)
     pairs = {name: {f"{s} {a}" for s, a in policy_of(t, mdp, solution).items()
                     if a is not None} for name, t in trees.items()}
     nodes = []
     for index, states in sorted(where.items()):
         informs = {name: tuple(sorted(set(states) & taken)) for name, taken in pairs.items()}
-        nodes.append(CoveredNode(index, _node_at(model, index), tuple(states),
+        nodes.append(CoveredNode(index, _node_at(catalogue, index), tuple(states),
                                  {name: found for name, found in informs.items() if found}))
     return Coverage({n: tuple(sorted(p)) for n, p in pairs.items()}, tuple(nodes))
 
@@ -626,12 +636,16 @@ class LoopRun:
 
 def sensing_for(model: Model, world: World) -> World:
     """The world, sensing what the model's state holds beyond the paper's atoms: a model
-    with `(infant-walking)` (domains/gobot_variant.ppddl) turns on `sensing.walking` (it
-    only observes: the same streams, the same children, the same runs)."""
+    with `(infant-walking)` (domains/gobot_variant.ppddl) turns on `sensing.walking`, one
+    with `(robot-last-action …)` `sensing.last_action` (they only observe: the same streams,
+    the same children, the same runs)."""
     atoms = {"(" + " ".join(a) + ")" for a in model.run.grounding.atoms}
-    if WALKING in atoms and not world.sensing.walking:
-        return replace(world, sensing=replace(world.sensing, walking=True))
-    return world
+    sensing = world.sensing
+    if WALKING in atoms:
+        sensing = replace(sensing, walking=True)
+    if atoms & set(LAST_ACTIONS):
+        sensing = replace(sensing, last_action=True)
+    return world if sensing == world.sensing else replace(world, sensing=sensing)
 
 
 def run_loop(written: Model, manual: Tree, world: World, settings: Settings, path: str,
@@ -759,9 +773,8 @@ def held_results(played: Mapping[str, Sequence[Played]], names: Sequence[str],
          if c not in (CONTROL, SYNTHESIZED, MANUAL)})
 
 
-def _node_at(model: Model, index: int) -> str:
-    grounding = model.run.grounding
-    node = Catalogue(grounding).nodes[index]
+def _node_at(catalogue: Catalogue, index: int) -> str:
+    node = catalogue.nodes[index]
     return f"{node.span.line}:{node.span.column}"
 
 

@@ -55,16 +55,16 @@ _MEASURES = {"mean_distance": ("child–robot distance", "m", 2),
              "approach": ("approach per decision (the model's reward)", "", 3)}
 
 
-def files(run: LoopRun) -> dict[str, bytes]:
+def files(run: LoopRun, models: bool = True) -> dict[str, bytes]:
     """Every output file by name: results.json, the figure, report.md, the fitted models
-    and the trees."""
+    and their fit reports (unless not `models`) and the trees."""
     drawn = figure(run.results)
     out = {"results.json": results_json(run.results.as_json()).encode("utf-8"),
            "gobot_loop.svg": drawn.svg, "gobot_loop.png": drawn.png,
            "report.md": report(run.results).encode("utf-8")}
-    for key, text in run.fitted.items():
+    for key, text in run.fitted.items() if models else ():
         out[f"gobot_fitted_{key}.ppddl"] = text.encode("utf-8")
-    for key, text in run.reports.items():
+    for key, text in run.reports.items() if models else ():
         out[f"gobot_fit_{key}.json"] = text.encode("utf-8")
     for name, xml in run.trees.items():
         if name != SYNTHESIZED:
@@ -777,7 +777,8 @@ def _markov_text(m: Markov) -> str:
                 f"larger samples measure it.)")
     return (f"The same (state, action) leads to different successors under the study's "
             f"trees and under a random robot: of {m.compared} pairs with at least "
-            f"{m.at_least} decisions in both, {m.different} differ (χ² p < .05), total "
+            f"{m.at_least} decisions in both, {m.different} differ (χ² p < .05; "
+            f"{m.different_holm} after Holm's correction over the {m.compared}), total "
             f"variation {format_number(m.mean_tv, 3)} on average, up to "
             f"{format_number(m.max_tv, 3)}.")
 

@@ -256,6 +256,18 @@ class Markov:
         return sum(float(p.p) < 0.05 for p in self.pairs)
 
     @property
+    def different_holm(self) -> int:
+        """The pairs that differ at a family-wise .05 over all pairs compared (Holm 1979:
+        the k-th smallest p against .05 / (m − k + 1), stopping at the first that is not
+        below): beside `different`, which expects 5 % of Markov pairs to differ."""
+        ps = sorted(float(p.p) for p in self.pairs)
+        m = len(ps)
+        for k, p in enumerate(ps):
+            if not p <= 0.05 / (m - k):
+                return k
+        return m
+
+    @property
     def mean_tv(self) -> float | None:
         return float(np.mean([p.tv for p in self.pairs])) if self.pairs else None
 
@@ -266,7 +278,8 @@ class Markov:
     def as_json(self) -> dict[str, Any]:
         return {"samples": list(self.samples), "at_least": self.at_least,
                 "pairs": [p.as_json() for p in self.pairs], "compared": self.compared,
-                "different": self.different, "mean_tv": self.mean_tv, "max_tv": self.max_tv}
+                "different": self.different, "different_holm": self.different_holm,
+                "mean_tv": self.mean_tv, "max_tv": self.max_tv}
 
 
 # ---------------------------------------------------------------- the fits
@@ -458,7 +471,9 @@ class FitResult:
                 "explained": self.explained, "mismatches": dict(self.mismatches),
                 "nodes_with_data": self.nodes_with_data, "no_data": list(self.no_data),
                 "errors": by_sample_json(self.errors),
-                "branches": [n.as_json() for n in self.branches],
+                # only the probabilistics with data: the others (no_data) keep their written
+                # numbers, and the world's numbers of every one are in "world"
+                "branches": [n.as_json() for n in self.branches if n.observations],
                 "tree": self.tree.as_json(), "robust": self.robust.as_json()}
 
 

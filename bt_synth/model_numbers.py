@@ -224,6 +224,10 @@ class Catalogue:
         self._reward_at = {start: renumber[i] for start, i in self._reward_at.items()}
         self.numbers = tuple(_with_index(numbers[old], new) for new, old in enumerate(order))
         self.nodes = tuple(nodes)
+        self._branches: dict[tuple[int, int], Number] = {}
+        for n in self.numbers:  # the first number of each branch, as a scan would find it
+            if n.node is not None and n.branch is not None:
+                self._branches.setdefault((n.node, n.branch), n)
 
     def _written(self, path: str, span: Span, value: Fraction) -> str:
         text = self._texts.get(path)
@@ -233,10 +237,7 @@ class Catalogue:
 
     def branch_number(self, node: int, branch: int) -> Number | None:
         """The number written for a branch (None for "no change" and `oneof`)."""
-        for n in self.numbers:
-            if n.node == node and n.branch == branch:
-                return n
-        return None
+        return self._branches.get((node, branch))
 
     # -- outcomes
 

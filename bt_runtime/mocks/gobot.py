@@ -36,7 +36,9 @@ by their `name` (the PPDDL form), else their model ID, through an optional label
 Not the paper's: `(infant-walking)`, the child's tracked centroid moved more than
 `sensing.motion_floor` per frame on average over the last `sensing.walk_window` seconds (a
 walking bout), sensed with `sensing.walking = true` or for a tree that reads it
-(domains/gobot_variant.ppddl's state).
+(domains/gobot_variant.ppddl's state); and `(robot-last-action NAME)`, the last of the
+paper's actions that ended before this tick (what the robot knows of what it did), with
+`sensing.last_action = true` or for a tree that reads it.
 The LIDAR baseline (domains/gobot_lidar.xml) uses the world's three extra leaves:
 `(obstacle-ahead)` (something within 0.45 m inside ±45° of the heading), `(drive-forward)`
 and `(turn-away)` (turn in place, away from the nearest thing ahead).
@@ -67,7 +69,10 @@ DSI, SI, SP = 0, 1, 2
 TOWARD, AWAY, STILL = 0, 1, 2
 OBSTACLE_AHEAD = "(obstacle-ahead)"
 WALKING = "(infant-walking)"
-CONDITIONS = ZONES + MOTIONS + (OBSTACLE_AHEAD, WALKING)
+PAPER_ACTIONS = ("follow", "keep-away", "bubbles", "lights", "sounds", "keep-away-bubbles",
+                 "follow-sounds", "bubbles-lights-sounds")  # GoBot paper §3.2
+LAST_ACTIONS = tuple(f"(robot-last-action {name})" for name in PAPER_ACTIONS)
+CONDITIONS = ZONES + MOTIONS + (OBSTACLE_AHEAD, WALKING) + LAST_ACTIONS
 FOLLOW, KEEP_AWAY, FORWARD, TURN = "follow", "keep-away", "forward", "turn"
 # PPDDL action → (drive, which cues: bubbles, lights, sounds)
 ACTIONS: dict[str, tuple[str | None, tuple[bool, bool, bool]]] = {  # name → Effect
@@ -161,6 +166,8 @@ class GobotWorld(WorldProtocol):
         self._reads_lidar = False
         self._senses_walking = world.sensing.walking
         self.walking = False
+        self._senses_last = world.sensing.last_action
+        self.last_action: str | None = None  # the last paper action that ended
         # the tracked child's centroids of the last walk_window seconds (oldest first)
         self._walk_frames = max(1, round(world.sensing.walk_window * world.tracking.hz))
         self._trail: list[tuple[float, float]] = []
@@ -191,8 +198,12 @@ class GobotWorld(WorldProtocol):
         if WALKING in names and not self._senses_walking:
             self._senses_walking = True
             self._sense()
+        if names & set(LAST_ACTIONS):
+            self._senses_last = True
 
     def observe(self) -> tuple[str, ...]:
+        if self._senses_last and self.last_action is not None:
+            return tuple(sorted(self._atoms + (f"(robot-last-action {self.last_action})",)))
         return self._atoms
 
     def carry(self) -> Carry:
@@ -245,6 +256,9 @@ class GobotWorld(WorldProtocol):
             return lambda leaf: self.motion == motion
         if form == WALKING:
             return lambda leaf: self.walking
+        if form in LAST_ACTIONS:
+            name = PAPER_ACTIONS[LAST_ACTIONS.index(form)]
+            return lambda leaf: self.last_action == name
         return lambda leaf: self.obstacle_ahead
 
     def _bind(self, registration: Registration, name: str) -> None:
@@ -256,6 +270,7 @@ class GobotWorld(WorldProtocol):
             ticks = max(1, round(durations[name] * hz))
             self._now[leaf.uid] = effect
             if ticks == 1:
+                self._ended(name)
                 return SUCCESS
             self._running[leaf.uid] = (effect, [ticks - 1])
             return RUNNING
@@ -266,15 +281,24 @@ class GobotWorld(WorldProtocol):
             left[0] -= 1
             if left[0] <= 0:
                 del self._running[leaf.uid]
+                self._ended(name)
                 return SUCCESS
             return RUNNING
 
         def halted(leaf: Leaf) -> None:  # the world sees the halt: it stops at once
-            self._running.pop(leaf.uid, None)
+            was_running = self._running.pop(leaf.uid, None) is not None
             self._now.pop(leaf.uid, None)
             self._effective = False
+            if was_running:
+                self._ended(name)
 
         registration.action(f"({name})", start, running, halted)
+
+    def _ended(self, name: str) -> None:
+        """An action ended: the paper's become the robot's last action (the LIDAR
+        baseline's drive and turn are not in the paper's model)."""
+        if name in PAPER_ACTIONS:
+            self.last_action = name
 
     def _effects(self) -> None:
         """The drive and cues of this tick: drives ticked now (the last one wins), cues of

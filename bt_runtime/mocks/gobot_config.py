@@ -81,6 +81,7 @@ class Sensing:
     motion_floor: float
     walking: bool
     walk_window: float
+    last_action: bool
 
 
 @dataclass(frozen=True, slots=True)
@@ -148,6 +149,8 @@ class World:
         if not self.sensing.walking:  # not sensed: the paper's world, as it always read
             for key in ("walking", "walk_window"):
                 del data["sensing"][key]
+        if not self.sensing.last_action:
+            del data["sensing"]["last_action"]
         return _lists(data)  # type: ignore[return-value]
 
 

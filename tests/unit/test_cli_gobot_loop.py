@@ -138,22 +138,24 @@ def test_the_command_defaults_are_the_studys() -> None:
 
 def test_the_variant_loop_senses_walking_and_holds_out_its_written_tree(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """`--domain domains/gobot_variant.ppddl --sbt docs/gobot.xml`: the paper's S-BT, the
-    variant fitted, `(infant-walking)` sensed, the variant's own tree held out as
-    `written`."""
+    """`--domain domains/gobot_variant.ppddl --sbt docs/gobot.xml --no-models`: the paper's
+    S-BT, the variant fitted, `(infant-walking)` and the last action sensed, the variant's
+    own tree held out as `written`, no fitted models written."""
     out = tmp_path / "variant"
     status, _, err = run(["study", "gobot-loop", "--sessions", "1", "--phase-minutes", "0.2",
                           "--held-out", "3", "--world-sessions", "1", "--explore-phases", "1",
                           "--domain", str(ROOT / "domains" / "gobot_variant.ppddl"),
-                          "--sbt", str(ROOT / "docs" / "gobot.xml"), "--out", str(out)],
-                         capsys)
+                          "--sbt", str(ROOT / "docs" / "gobot.xml"), "--no-models",
+                          "--out", str(out)], capsys)
     assert status == 0, err
+    assert not list(out.glob("gobot_fit*"))  # --no-models: no fitted models, no reports
     results = json.loads((out / "results.json").read_text())
     assert results["study"]["world"]["sensing"]["walking"] is True
+    assert results["study"]["world"]["sensing"]["last_action"] is True
     assert results["study"]["trees"]["S-BT"]["source"].endswith("docs/gobot.xml")
     assert results["held_out"]["conditions"][:4] == ["control", "M-BT", "S-BT", "written"]
     assert set(results["held_out"]["vs_mbt"]) >= {"written", "refit-1", "robust-1"}
     assert results["written"]["nodes"] > 0 and (out / "gobot_written.xml").exists()
     assert results["fits"][0]["explained"] == results["fits"][0]["transitions"]
     states = {s["state"] for s in results["fits"][0]["tree"]["states"]}
-    assert len(states) == 18 and "SP·S·W" in states
+    assert len(states) == 162 and "SP·S·W·after-KA+B" in states and "SP·S·W" in states

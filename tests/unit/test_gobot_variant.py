@@ -1,6 +1,8 @@
 """domains/gobot_variant.ppddl (issue 23, part 5): written by bench/gobot_variant.py and
-equal to what it writes; 18 states (the paper's 9 × walking), one probabilistic per (state,
-action) over all 18 successors; the loop senses walking for it and for nothing else."""
+equal to what it writes; 162 states (the paper's 9 × walking × the robot's last action, or
+none), one probabilistic per (state, action) over the 18 (zone, motion, walking)
+successors, the last action set by the action; the loop senses walking and the last action
+for it and for nothing else."""
 
 from __future__ import annotations
 
@@ -32,9 +34,15 @@ def test_the_file_is_what_the_generator_writes() -> None:
 def test_the_variant_compiles_and_the_loop_senses_walking_for_it() -> None:
     variant = Compiler(VARIANT.read_text(), "domains/gobot_variant.ppddl").written()
     mdp = variant.run.mdp
-    assert mdp.n_states == 18 and len(mdp.grounding.actions) == 8
+    assert mdp.n_states == 162 and len(mdp.grounding.actions) == 8
     assert (mdp.selectable.sum(axis=0) == 8).all()  # every action in every state
+    for a, action in enumerate(mdp.grounding.actions):  # it sets its own last action
+        name = action.text.strip("()")
+        row = mdp.P[a].tocsr()
+        for j in set(row.indices.tolist()):
+            assert f"(robot-last-action {name})" in mdp.true_atoms(j)
     world = load_world()
-    assert sensing_for(variant, world).sensing.walking
+    sensed = sensing_for(variant, world).sensing
+    assert sensed.walking and sensed.last_action
     paper = Compiler((ROOT / "domains/gobot.ppddl").read_text(), "domains/gobot.ppddl").written()
     assert sensing_for(paper, world) is world

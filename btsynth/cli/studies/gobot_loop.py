@@ -10,7 +10,7 @@ tree, and the tree compiled for the worst case over each fit's intervals (`compi
 DIR/report.md, DIR/gobot_fitted_N.ppddl, DIR/gobot_fit_N.json (the fit's report),
 DIR/gobot_refit_N.xml and DIR/gobot_robust_N.xml for each N, and the fitted models and
 trees of the world's own numbers (`_limit`: under the study's trees, `_random`: under a
-random robot).
+random robot); `--no-models` leaves out the fitted models and fit reports.
 """
 
 from __future__ import annotations
@@ -66,6 +66,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--sbt", type=Path, default=None, metavar="TREE",
                         help="the S-BT (default: the tree compiled from --domain; with "
                              "domains/gobot_variant.ppddl, docs/gobot.xml is the paper's)")
+    parser.add_argument("--no-models", action="store_true",
+                        help="write neither the fitted models (gobot_fitted_*.ppddl) nor "
+                             "their fit reports (gobot_fit_*.json): results.json holds every "
+                             "fitted number with data (for a large model such as "
+                             "domains/gobot_variant.ppddl, 3.7 MB a file)")
     world_file(parser, "GoBot world (bt_runtime/mocks/gobot_world.toml)")
     model_arguments(parser, positional=False, domain=bundled(MODEL),
                     domain_help="the model, domain and problem in one file (default "
@@ -109,7 +114,7 @@ def study(args: argparse.Namespace) -> int:
     try:
         done = run_loop(written, manual, world, settings, domain, progress=meter.progress,
                         sources=sources, sbt=None if args.sbt is None else sbt)
-        output = files(done)
+        output = files(done, models=not args.no_models)
     finally:
         meter.done()
     write_study(out, output)

@@ -190,7 +190,9 @@ def test_results_have_every_part(results: dict[str, Any]) -> None:
     for name in held["conditions"]:
         assert len(held["values"][name]["mean_distance"]) == 3
     for fitted in results["fits"]:
-        assert len(fitted["branches"]) == 24 and fitted["tree"]["nodes"] > 0
+        assert len(fitted["branches"]) == fitted["nodes_with_data"]  # with data only
+        assert all(n["observations"] > 0 for n in fitted["branches"])
+        assert fitted["tree"]["nodes"] > 0
         assert len(fitted["tree"]["states"]) == 9
         assert fitted["nodes_with_data"] == 24 - len(fitted["no_data"])
         robust = fitted["robust"]  # the worst case over the fit's intervals
@@ -207,8 +209,11 @@ def test_results_have_every_part(results: dict[str, Any]) -> None:
     assert set(results["world"]) == {"study_trees", "random_robot"}
     one, two = results["fits"]  # nested: the second count only adds transitions
     assert one["transitions"] < two["transitions"]
-    for a, b in zip(one["branches"], two["branches"], strict=True):
-        assert all(x["count"] <= y["count"] for x, y in zip(a["branches"], b["branches"]))
+    later = {n["node"]: n for n in two["branches"]}
+    for a in one["branches"]:  # a node with data after one count has it after the next
+        b = later[a["node"]]
+        assert all(x["count"] <= y["count"] for x, y in zip(a["branches"], b["branches"],
+                                                            strict=True))
     expected = held["expected_approach"]["by_condition"]
     assert set(expected) == set(held["conditions"]) - {"control"}
 
