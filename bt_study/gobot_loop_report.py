@@ -730,17 +730,25 @@ def _why(r: LoopResult) -> str:
         "category), so an untried action is worth its worst case under ignorance; they "
         "still optimize the model's reward in the model's state (points 1 and 3).\n"
         f"3. **{_markov_heading(m)}**  " + _markov_text(m)
-        + f"  What happens next depends on what {'the three atoms' if _paper(r) else 'its atoms'} do not hold — the exact "
-        f"distance, whether the child is mid-bout or resting, where the robot faces, how "
-        f"habituated the child is, what the robot did before — and how those are "
-        f"distributed in a state depends on the policy that led there.  So the fitted "
+        + (f"  What happens next depends on what the three atoms do not hold — the exact "
+           f"distance, whether the child is mid-bout or resting, where the robot faces, how "
+           f"habituated the child is, what the robot did before — and how those are "
+           if _paper(r) else
+           f"  What happens next depends on what its atoms do not hold — how habituated the "
+           f"child is to bubbles (set by the robot's cues over the last minutes: the study's "
+           f"trees keep bubbles on longer than a random robot), where the child's bout goes, "
+           f"where the robot faces, the exact distance — and how those are ")
+        + f"distributed in a state depends on the policy that led there.  So the fitted "
         f"numbers are averages over the hidden situations the data-collecting trees "
         f"produced; a refit tree changes that mix the moment it runs, and the numbers it "
         f"was optimized for no longer describe what it meets (even the limit of infinitely "
         f"many sessions, `refit-limit`, is fitted to the study's trees, not to itself).  "
         f"Optimal in the MDP is not optimal in the world, and no amount of data fixes that; "
-        f"a richer state (the distance in finer steps, the child's bout, the last action) "
-        f"or re-collecting with each new tree could.\n"
+        + (f"a richer state (the distance in finer steps, the child's bout, the last action) "
+           f"or re-collecting with each new tree could.\n" if _paper(r) else
+           f"more state of the same kind splits the data into pairs too small to test or to "
+           f"fit (bench/RESULTS.md, the candidate states); re-collecting with each new tree "
+           f"could.\n")
         + (f"4. **The fit keeps the model's structure.**  Only "
            f"{format_number(100 * explained, 0)} % of the world's transitions under the "
            f"study's trees are ones the model can explain; the rest (a zone change after "
