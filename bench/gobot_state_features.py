@@ -85,6 +85,7 @@ CANDIDATES = (  # (label, features): observable first, then the diagnosis
     ("hidden: + walking + the child's mode", "walk+^mode"),
     ("hidden: + walking + the child's mode and goal", "walk+^goal"),
     ("hidden: + walking + the child's habituation to bubbles", "walk+^hab"),
+    ("hidden: the same, in the successor too", "walk+hab"),
     ("hidden: + walking + last action + mode and goal", "walk+last+^goal"),
 )
 

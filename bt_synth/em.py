@@ -133,33 +133,67 @@ class EM:
         last_of: dict[tuple[int, int], list[int]] = {}
         for i, (k, _, last) in enumerate(columns):
             last_of.setdefault((k, last), []).append(i)
-        gram = np.zeros((len(columns), len(columns)))  # JᵀJ, summed row by row
+        rows: list[dict[int, float]] = []  # the Jacobian's rows, sparse: column → value
         for a, s in self.contexts:
-            by_successor: dict[int, np.ndarray] = {}
+            by_successor: dict[int, dict[int, float]] = {}
             for o in self.catalogue.outcomes(a, s):
                 params = [int(self.offset[k] + c) for k, c in o.choices]
                 if not all(self.free[p] for p in params):
                     continue
                 p_o = float(np.prod(theta[params])) if params else 1.0
-                row = by_successor.setdefault(o.successor(s), np.zeros(len(columns)))
+                row = by_successor.setdefault(o.successor(s), {})
                 for (k, c), param in zip(o.choices, params):
                     if theta[param] <= 0:
                         continue
                     d = p_o / theta[param]
                     if (k, c) in column_of:
-                        row[column_of[(k, c)]] += d
+                        i = column_of[(k, c)]
+                        row[i] = row.get(i, 0.0) + d
                     for i in last_of.get((k, c), ()):
-                        row[i] -= d
-            for row in by_successor.values():
-                gram += np.outer(row, row)
-        eigenvalues, vectors = np.linalg.eigh(gram)  # ascending
-        null = eigenvalues <= 1e-12 * max(float(eigenvalues.max(initial=0.0)), 1e-300)
-        notes = []
+                        row[i] = row.get(i, 0.0) - d
+            rows += by_successor.values()
+        # JᵀJ is block diagonal over the nodes that share a row (a null direction never
+        # leaves its block), so each block of two or more nodes is solved on its own: a
+        # model with one probabilistic per (state, action) has no block to solve, and its
+        # 10⁴ columns never make a 10⁴ × 10⁴ matrix.
+        parent = list(range(len(nodes)))
+
+        def root(k: int) -> int:
+            while parent[k] != k:
+                parent[k] = parent[parent[k]]
+                k = parent[k]
+            return k
+
+        for row in rows:
+            ks = {columns[i][0] for i in row}
+            first = min(ks, default=None)
+            for k in ks:
+                if first is not None:
+                    parent[root(k)] = root(first)
+        blocks: dict[int, list[int]] = {}
+        for i, (k, _, _) in enumerate(columns):
+            blocks.setdefault(root(k), []).append(i)
         spans: list[frozenset[int]] = []
-        for vector in vectors[:, null].T:
-            involved = frozenset(columns[i][0] for i in np.flatnonzero(np.abs(vector) > 1e-6))
-            if len(involved) > 1 and involved not in spans:
-                spans.append(involved)
+        for block in blocks.values():
+            if len({columns[i][0] for i in block}) < 2:
+                continue
+            at = {i: j for j, i in enumerate(block)}
+            gram = np.zeros((len(block), len(block)))  # JᵀJ, summed row by row
+            for row in rows:
+                if not row or next(iter(row)) not in at:
+                    continue
+                dense = np.zeros(len(block))
+                for i, v in row.items():
+                    dense[at[i]] = v
+                gram += np.outer(dense, dense)
+            eigenvalues, vectors = np.linalg.eigh(gram)  # ascending
+            null = eigenvalues <= 1e-12 * max(float(eigenvalues.max(initial=0.0)), 1e-300)
+            for vector in vectors[:, null].T:
+                involved = frozenset(columns[block[i]][0]
+                                     for i in np.flatnonzero(np.abs(vector) > 1e-6))
+                if len(involved) > 1 and involved not in spans:
+                    spans.append(involved)
+        notes = []
         for involved in spans:
             where = ", ".join(f"{nodes[k].span.line}:{nodes[k].span.column}"
                               for k in sorted(involved))
