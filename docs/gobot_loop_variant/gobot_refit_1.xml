@@ -5,6 +5,7 @@
       <Sequence>
         <InfantActivity_MovingAway name="(infant-activity moving-away)" />
         <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+        <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
         <Lights name="(lights)" />
       </Sequence>
       <Sequence>
@@ -12,25 +13,58 @@
         <Sounds name="(sounds)" />
       </Sequence>
       <Sequence>
-        <InfantActivity_Stationary name="(infant-activity stationary)" />
-        <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
-        <Inverter>
-          <InfantWalking name="(infant-walking)" />
-        </Inverter>
-        <FollowSounds name="(follow-sounds)" />
+        <Fallback>
+          <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
+          <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
+          <Sequence>
+            <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+            <RobotLastAction_KeepAwayBubbles name="(robot-last-action keep-away-bubbles)" />
+          </Sequence>
+          <Sequence>
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_KeepAwayBubbles name="(robot-last-action keep-away-bubbles)" />
+          </Sequence>
+          <Sequence>
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_Bubbles name="(robot-last-action bubbles)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_BubblesLightsSounds name="(robot-last-action bubbles-lights-sounds)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_Stationary name="(infant-activity stationary)" />
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <RobotLastAction_BubblesLightsSounds name="(robot-last-action bubbles-lights-sounds)" />
+          </Sequence>
+        </Fallback>
+        <Follow name="(follow)" />
       </Sequence>
-      <Follow name="(follow)" />
+      <FollowSounds name="(follow-sounds)" />
     </Fallback>
   </BehaviorTree>
   <TreeNodesModel>
     <Action ID="Follow" />
     <Action ID="FollowSounds" />
     <Condition ID="InfantActivity_MovingAway" />
+    <Condition ID="InfantActivity_MovingToward" />
     <Condition ID="InfantActivity_Stationary" />
     <Condition ID="InfantRobotDistance_DirectSocialInteraction" />
-    <Condition ID="InfantRobotDistance_SolitaryPlay" />
+    <Condition ID="InfantRobotDistance_SocialInteraction" />
     <Condition ID="InfantWalking" />
     <Action ID="Lights" />
+    <Condition ID="RobotLastAction_Bubbles" />
+    <Condition ID="RobotLastAction_BubblesLightsSounds" />
+    <Condition ID="RobotLastAction_FollowSounds" />
+    <Condition ID="RobotLastAction_KeepAwayBubbles" />
     <Action ID="Sounds" />
   </TreeNodesModel>
 </root>

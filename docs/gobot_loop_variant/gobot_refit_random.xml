@@ -4,31 +4,348 @@
     <Fallback>
       <Sequence>
         <Fallback>
-          <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
           <Sequence>
-            <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+            <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
             <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
             <InfantWalking name="(infant-walking)" />
           </Sequence>
           <Sequence>
             <InfantActivity_Stationary name="(infant-activity stationary)" />
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <RobotLastAction_Bubbles name="(robot-last-action bubbles)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_Bubbles name="(robot-last-action bubbles)" />
+          </Sequence>
+          <Sequence>
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_Bubbles name="(robot-last-action bubbles)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <RobotLastAction_Sounds name="(robot-last-action sounds)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_Stationary name="(infant-activity stationary)" />
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <RobotLastAction_KeepAwayBubbles name="(robot-last-action keep-away-bubbles)" />
+          </Sequence>
+          <Sequence>
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_KeepAwayBubbles name="(robot-last-action keep-away-bubbles)" />
+          </Sequence>
+          <Sequence>
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_Stationary name="(infant-activity stationary)" />
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <RobotLastAction_BubblesLightsSounds name="(robot-last-action bubbles-lights-sounds)" />
+          </Sequence>
+          <Sequence>
+            <Inverter>
+              <InfantActivity_Stationary name="(infant-activity stationary)" />
+            </Inverter>
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_Follow name="(robot-last-action follow)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_KeepAway name="(robot-last-action keep-away)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_BubblesLightsSounds name="(robot-last-action bubbles-lights-sounds)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
+            <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_BubblesLightsSounds name="(robot-last-action bubbles-lights-sounds)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_Stationary name="(infant-activity stationary)" />
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <RobotLastAction_Follow name="(robot-last-action follow)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_Stationary name="(infant-activity stationary)" />
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <RobotLastAction_KeepAway name="(robot-last-action keep-away)" />
+          </Sequence>
+          <Sequence>
+            <Inverter>
+              <InfantActivity_Stationary name="(infant-activity stationary)" />
+            </Inverter>
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_Lights name="(robot-last-action lights)" />
+          </Sequence>
+          <Sequence>
+            <Inverter>
+              <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+            </Inverter>
+            <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_Lights name="(robot-last-action lights)" />
+          </Sequence>
+          <Sequence>
+            <Inverter>
+              <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
+            </Inverter>
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <RobotLastAction_Sounds name="(robot-last-action sounds)" />
+          </Sequence>
+          <Sequence>
+            <Inverter>
+              <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+            </Inverter>
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <RobotLastAction_Lights name="(robot-last-action lights)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
+            <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
+            <Inverter>
+              <RobotLastAction_KeepAway name="(robot-last-action keep-away)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_KeepAwayBubbles name="(robot-last-action keep-away-bubbles)" />
+            </Inverter>
+          </Sequence>
+          <Sequence>
+            <InfantActivity_Stationary name="(infant-activity stationary)" />
+            <Inverter>
+              <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
+            </Inverter>
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+            <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_Follow name="(robot-last-action follow)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_Sounds name="(robot-last-action sounds)" />
+            </Inverter>
+          </Sequence>
+          <Sequence>
+            <InfantActivity_Stationary name="(infant-activity stationary)" />
+            <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
+            <InfantWalking name="(infant-walking)" />
+            <Inverter>
+              <RobotLastAction_KeepAway name="(robot-last-action keep-away)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_Lights name="(robot-last-action lights)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_KeepAwayBubbles name="(robot-last-action keep-away-bubbles)" />
+            </Inverter>
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingAway name="(infant-activity moving-away)" />
             <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
             <Inverter>
               <InfantWalking name="(infant-walking)" />
             </Inverter>
+            <Inverter>
+              <RobotLastAction_KeepAway name="(robot-last-action keep-away)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_Bubbles name="(robot-last-action bubbles)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_Lights name="(robot-last-action lights)" />
+            </Inverter>
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
+            <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_KeepAway name="(robot-last-action keep-away)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_Bubbles name="(robot-last-action bubbles)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_BubblesLightsSounds name="(robot-last-action bubbles-lights-sounds)" />
+            </Inverter>
+          </Sequence>
+          <Sequence>
+            <Inverter>
+              <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            </Inverter>
+            <InfantWalking name="(infant-walking)" />
+            <Inverter>
+              <RobotLastAction_Follow name="(robot-last-action follow)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_KeepAway name="(robot-last-action keep-away)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_Bubbles name="(robot-last-action bubbles)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_Lights name="(robot-last-action lights)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_Sounds name="(robot-last-action sounds)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_KeepAwayBubbles name="(robot-last-action keep-away-bubbles)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_BubblesLightsSounds name="(robot-last-action bubbles-lights-sounds)" />
+            </Inverter>
+          </Sequence>
+        </Fallback>
+        <Follow name="(follow)" />
+      </Sequence>
+      <Sequence>
+        <Fallback>
+          <Sequence>
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <RobotLastAction_BubblesLightsSounds name="(robot-last-action bubbles-lights-sounds)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_Stationary name="(infant-activity stationary)" />
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <Inverter>
+              <RobotLastAction_Follow name="(robot-last-action follow)" />
+            </Inverter>
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <RobotLastAction_Sounds name="(robot-last-action sounds)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <Inverter>
+              <RobotLastAction_BubblesLightsSounds name="(robot-last-action bubbles-lights-sounds)" />
+            </Inverter>
+          </Sequence>
+        </Fallback>
+        <Bubbles name="(bubbles)" />
+      </Sequence>
+      <Sequence>
+        <Fallback>
+          <Sequence>
+            <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+            <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
+            <RobotLastAction_Follow name="(robot-last-action follow)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_Stationary name="(infant-activity stationary)" />
+            <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
+            <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
+          </Sequence>
+          <Sequence>
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_Follow name="(robot-last-action follow)" />
+            </Inverter>
+          </Sequence>
+          <Sequence>
+            <Inverter>
+              <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
+            </Inverter>
+            <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_Sounds name="(robot-last-action sounds)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <InfantWalking name="(infant-walking)" />
+            <Inverter>
+              <RobotLastAction_KeepAway name="(robot-last-action keep-away)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_Sounds name="(robot-last-action sounds)" />
+            </Inverter>
+          </Sequence>
+        </Fallback>
+        <Sounds name="(sounds)" />
+      </Sequence>
+      <Sequence>
+        <Fallback>
+          <RobotLastAction_KeepAway name="(robot-last-action keep-away)" />
+          <RobotLastAction_Bubbles name="(robot-last-action bubbles)" />
+          <RobotLastAction_Lights name="(robot-last-action lights)" />
+          <RobotLastAction_Sounds name="(robot-last-action sounds)" />
+          <RobotLastAction_KeepAwayBubbles name="(robot-last-action keep-away-bubbles)" />
+          <RobotLastAction_BubblesLightsSounds name="(robot-last-action bubbles-lights-sounds)" />
+          <Sequence>
+            <InfantActivity_Stationary name="(infant-activity stationary)" />
+            <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
+          </Sequence>
+          <Sequence>
+            <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
+            <InfantWalking name="(infant-walking)" />
+          </Sequence>
+          <Sequence>
+            <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
+            <RobotLastAction_Follow name="(robot-last-action follow)" />
+          </Sequence>
+          <Sequence>
+            <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
+            <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
           </Sequence>
         </Fallback>
         <FollowSounds name="(follow-sounds)" />
       </Sequence>
-      <Sequence>
-        <Fallback>
-          <InfantActivity_Stationary name="(infant-activity stationary)" />
-          <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
-          <InfantWalking name="(infant-walking)" />
-        </Fallback>
-        <Follow name="(follow)" />
-      </Sequence>
-      <Bubbles name="(bubbles)" />
+      <Lights name="(lights)" />
     </Fallback>
   </BehaviorTree>
   <TreeNodesModel>
@@ -36,9 +353,21 @@
     <Action ID="Follow" />
     <Action ID="FollowSounds" />
     <Condition ID="InfantActivity_MovingAway" />
+    <Condition ID="InfantActivity_MovingToward" />
     <Condition ID="InfantActivity_Stationary" />
+    <Condition ID="InfantRobotDistance_DirectSocialInteraction" />
     <Condition ID="InfantRobotDistance_SocialInteraction" />
     <Condition ID="InfantRobotDistance_SolitaryPlay" />
     <Condition ID="InfantWalking" />
+    <Action ID="Lights" />
+    <Condition ID="RobotLastAction_Bubbles" />
+    <Condition ID="RobotLastAction_BubblesLightsSounds" />
+    <Condition ID="RobotLastAction_Follow" />
+    <Condition ID="RobotLastAction_FollowSounds" />
+    <Condition ID="RobotLastAction_KeepAway" />
+    <Condition ID="RobotLastAction_KeepAwayBubbles" />
+    <Condition ID="RobotLastAction_Lights" />
+    <Condition ID="RobotLastAction_Sounds" />
+    <Action ID="Sounds" />
   </TreeNodesModel>
 </root>

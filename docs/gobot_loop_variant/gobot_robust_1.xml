@@ -3,24 +3,32 @@
   <BehaviorTree ID="GobotVariant">
     <Fallback>
       <Sequence>
-        <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
-        <Bubbles name="(bubbles)" />
-      </Sequence>
-      <Sequence>
         <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
+        <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+        <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
         <Lights name="(lights)" />
       </Sequence>
       <Sequence>
-        <InfantActivity_Stationary name="(infant-activity stationary)" />
+        <InfantActivity_MovingAway name="(infant-activity moving-away)" />
         <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
-        <KeepAwayBubbles name="(keep-away-bubbles)" />
+        <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
+        <Sounds name="(sounds)" />
       </Sequence>
       <Sequence>
         <Fallback>
           <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+          <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
+          <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
           <InfantWalking name="(infant-walking)" />
+          <Inverter>
+            <RobotLastAction_KeepAwayBubbles name="(robot-last-action keep-away-bubbles)" />
+          </Inverter>
         </Fallback>
-        <Sounds name="(sounds)" />
+        <Bubbles name="(bubbles)" />
+      </Sequence>
+      <Sequence>
+        <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+        <KeepAwayBubbles name="(keep-away-bubbles)" />
       </Sequence>
       <FollowSounds name="(follow-sounds)" />
     </Fallback>
@@ -30,12 +38,13 @@
     <Action ID="FollowSounds" />
     <Condition ID="InfantActivity_MovingAway" />
     <Condition ID="InfantActivity_MovingToward" />
-    <Condition ID="InfantActivity_Stationary" />
     <Condition ID="InfantRobotDistance_DirectSocialInteraction" />
     <Condition ID="InfantRobotDistance_SocialInteraction" />
     <Condition ID="InfantWalking" />
     <Action ID="KeepAwayBubbles" />
     <Action ID="Lights" />
+    <Condition ID="RobotLastAction_FollowSounds" />
+    <Condition ID="RobotLastAction_KeepAwayBubbles" />
     <Action ID="Sounds" />
   </TreeNodesModel>
 </root>

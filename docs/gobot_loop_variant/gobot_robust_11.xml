@@ -4,34 +4,192 @@
     <Fallback>
       <Sequence>
         <InfantActivity_Stationary name="(infant-activity stationary)" />
-        <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
-        <Bubbles name="(bubbles)" />
+        <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
+        <Inverter>
+          <InfantWalking name="(infant-walking)" />
+        </Inverter>
+        <Fallback>
+          <RobotLastAction_Follow name="(robot-last-action follow)" />
+          <RobotLastAction_Bubbles name="(robot-last-action bubbles)" />
+        </Fallback>
+        <Follow name="(follow)" />
       </Sequence>
       <Sequence>
         <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
         <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+        <Fallback>
+          <RobotLastAction_Bubbles name="(robot-last-action bubbles)" />
+          <RobotLastAction_Lights name="(robot-last-action lights)" />
+          <RobotLastAction_Sounds name="(robot-last-action sounds)" />
+          <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
+          <RobotLastAction_BubblesLightsSounds name="(robot-last-action bubbles-lights-sounds)" />
+          <Sequence>
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_Follow name="(robot-last-action follow)" />
+          </Sequence>
+        </Fallback>
         <Lights name="(lights)" />
       </Sequence>
       <Sequence>
         <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+        <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
         <Fallback>
-          <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+          <RobotLastAction_Bubbles name="(robot-last-action bubbles)" />
+          <RobotLastAction_Lights name="(robot-last-action lights)" />
+          <RobotLastAction_Sounds name="(robot-last-action sounds)" />
+          <RobotLastAction_KeepAwayBubbles name="(robot-last-action keep-away-bubbles)" />
+          <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
           <Sequence>
-            <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
-            <Inverter>
-              <InfantWalking name="(infant-walking)" />
-            </Inverter>
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_Follow name="(robot-last-action follow)" />
+          </Sequence>
+          <Sequence>
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_BubblesLightsSounds name="(robot-last-action bubbles-lights-sounds)" />
           </Sequence>
         </Fallback>
         <Sounds name="(sounds)" />
       </Sequence>
       <Sequence>
-        <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+        <Fallback>
+          <Sequence>
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <RobotLastAction_Bubbles name="(robot-last-action bubbles)" />
+          </Sequence>
+          <Sequence>
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_Follow name="(robot-last-action follow)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
+            <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
+            <RobotLastAction_Sounds name="(robot-last-action sounds)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_Stationary name="(infant-activity stationary)" />
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <RobotLastAction_BubblesLightsSounds name="(robot-last-action bubbles-lights-sounds)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
+            <Inverter>
+              <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
+            </Inverter>
+            <RobotLastAction_KeepAwayBubbles name="(robot-last-action keep-away-bubbles)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
+            <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_BubblesLightsSounds name="(robot-last-action bubbles-lights-sounds)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_Stationary name="(infant-activity stationary)" />
+            <Inverter>
+              <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
+            </Inverter>
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_KeepAwayBubbles name="(robot-last-action keep-away-bubbles)" />
+          </Sequence>
+          <Sequence>
+            <Inverter>
+              <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+            </Inverter>
+            <Inverter>
+              <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
+            </Inverter>
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_Stationary name="(infant-activity stationary)" />
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_Follow name="(robot-last-action follow)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_KeepAway name="(robot-last-action keep-away)" />
+            </Inverter>
+          </Sequence>
+        </Fallback>
         <KeepAwayBubbles name="(keep-away-bubbles)" />
       </Sequence>
       <Sequence>
         <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
+        <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
+        <Fallback>
+          <RobotLastAction_Bubbles name="(robot-last-action bubbles)" />
+          <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
+        </Fallback>
         <BubblesLightsSounds name="(bubbles-lights-sounds)" />
+      </Sequence>
+      <Sequence>
+        <Fallback>
+          <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
+          <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+          <Sequence>
+            <InfantActivity_Stationary name="(infant-activity stationary)" />
+            <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
+          </Sequence>
+          <Sequence>
+            <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
+            <RobotLastAction_Lights name="(robot-last-action lights)" />
+          </Sequence>
+          <Sequence>
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <RobotLastAction_Lights name="(robot-last-action lights)" />
+          </Sequence>
+          <Sequence>
+            <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_BubblesLightsSounds name="(robot-last-action bubbles-lights-sounds)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+            <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <RobotLastAction_KeepAwayBubbles name="(robot-last-action keep-away-bubbles)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_Stationary name="(infant-activity stationary)" />
+            <InfantWalking name="(infant-walking)" />
+            <Inverter>
+              <RobotLastAction_KeepAwayBubbles name="(robot-last-action keep-away-bubbles)" />
+            </Inverter>
+          </Sequence>
+          <Sequence>
+            <Inverter>
+              <RobotLastAction_Bubbles name="(robot-last-action bubbles)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_Lights name="(robot-last-action lights)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_KeepAwayBubbles name="(robot-last-action keep-away-bubbles)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_BubblesLightsSounds name="(robot-last-action bubbles-lights-sounds)" />
+            </Inverter>
+          </Sequence>
+        </Fallback>
+        <Bubbles name="(bubbles)" />
       </Sequence>
       <FollowSounds name="(follow-sounds)" />
     </Fallback>
@@ -39,6 +197,7 @@
   <TreeNodesModel>
     <Action ID="Bubbles" />
     <Action ID="BubblesLightsSounds" />
+    <Action ID="Follow" />
     <Action ID="FollowSounds" />
     <Condition ID="InfantActivity_MovingAway" />
     <Condition ID="InfantActivity_MovingToward" />
@@ -49,6 +208,14 @@
     <Condition ID="InfantWalking" />
     <Action ID="KeepAwayBubbles" />
     <Action ID="Lights" />
+    <Condition ID="RobotLastAction_Bubbles" />
+    <Condition ID="RobotLastAction_BubblesLightsSounds" />
+    <Condition ID="RobotLastAction_Follow" />
+    <Condition ID="RobotLastAction_FollowSounds" />
+    <Condition ID="RobotLastAction_KeepAway" />
+    <Condition ID="RobotLastAction_KeepAwayBubbles" />
+    <Condition ID="RobotLastAction_Lights" />
+    <Condition ID="RobotLastAction_Sounds" />
     <Action ID="Sounds" />
   </TreeNodesModel>
 </root>

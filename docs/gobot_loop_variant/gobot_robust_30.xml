@@ -5,31 +5,178 @@
       <Sequence>
         <InfantActivity_Stationary name="(infant-activity stationary)" />
         <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
+        <Fallback>
+          <RobotLastAction_Follow name="(robot-last-action follow)" />
+          <RobotLastAction_Bubbles name="(robot-last-action bubbles)" />
+          <RobotLastAction_Lights name="(robot-last-action lights)" />
+          <RobotLastAction_BubblesLightsSounds name="(robot-last-action bubbles-lights-sounds)" />
+          <Sequence>
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <RobotLastAction_Sounds name="(robot-last-action sounds)" />
+          </Sequence>
+          <Sequence>
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <RobotLastAction_KeepAwayBubbles name="(robot-last-action keep-away-bubbles)" />
+          </Sequence>
+          <Sequence>
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
+          </Sequence>
+        </Fallback>
         <Bubbles name="(bubbles)" />
       </Sequence>
       <Sequence>
-        <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+        <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
         <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
-        <Sounds name="(sounds)" />
+        <Fallback>
+          <RobotLastAction_Bubbles name="(robot-last-action bubbles)" />
+          <RobotLastAction_Lights name="(robot-last-action lights)" />
+          <RobotLastAction_BubblesLightsSounds name="(robot-last-action bubbles-lights-sounds)" />
+          <Sequence>
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_Sounds name="(robot-last-action sounds)" />
+          </Sequence>
+        </Fallback>
+        <Lights name="(lights)" />
       </Sequence>
       <Sequence>
         <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
         <Fallback>
-          <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
+          <Sequence>
+            <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
+            <RobotLastAction_Bubbles name="(robot-last-action bubbles)" />
+          </Sequence>
+          <Sequence>
+            <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_Follow name="(robot-last-action follow)" />
+          </Sequence>
           <Sequence>
             <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
             <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
+          </Sequence>
+          <Sequence>
+            <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
           </Sequence>
         </Fallback>
         <BubblesLightsSounds name="(bubbles-lights-sounds)" />
       </Sequence>
       <Sequence>
-        <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
-        <Lights name="(lights)" />
+        <Fallback>
+          <InfantActivity_MovingToward name="(infant-activity moving-toward)" />
+          <RobotLastAction_KeepAway name="(robot-last-action keep-away)" />
+          <Sequence>
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <RobotLastAction_Follow name="(robot-last-action follow)" />
+          </Sequence>
+          <Sequence>
+            <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
+            <RobotLastAction_Lights name="(robot-last-action lights)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_Stationary name="(infant-activity stationary)" />
+            <Inverter>
+              <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
+            </Inverter>
+          </Sequence>
+          <Sequence>
+            <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            <InfantWalking name="(infant-walking)" />
+            <RobotLastAction_Sounds name="(robot-last-action sounds)" />
+          </Sequence>
+          <Sequence>
+            <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <RobotLastAction_Lights name="(robot-last-action lights)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+            <InfantRobotDistance_SolitaryPlay name="(infant-robot-distance solitary-play)" />
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <RobotLastAction_Follow name="(robot-last-action follow)" />
+          </Sequence>
+          <Sequence>
+            <Inverter>
+              <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
+            </Inverter>
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <RobotLastAction_Sounds name="(robot-last-action sounds)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+            <Inverter>
+              <InfantRobotDistance_SocialInteraction name="(infant-robot-distance social-interaction)" />
+            </Inverter>
+            <Inverter>
+              <InfantWalking name="(infant-walking)" />
+            </Inverter>
+            <RobotLastAction_Bubbles name="(robot-last-action bubbles)" />
+          </Sequence>
+          <Sequence>
+            <InfantActivity_Stationary name="(infant-activity stationary)" />
+            <InfantWalking name="(infant-walking)" />
+            <Inverter>
+              <RobotLastAction_KeepAwayBubbles name="(robot-last-action keep-away-bubbles)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
+            </Inverter>
+          </Sequence>
+          <Sequence>
+            <InfantActivity_MovingAway name="(infant-activity moving-away)" />
+            <Inverter>
+              <RobotLastAction_Follow name="(robot-last-action follow)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_Bubbles name="(robot-last-action bubbles)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_Lights name="(robot-last-action lights)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_Sounds name="(robot-last-action sounds)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_KeepAwayBubbles name="(robot-last-action keep-away-bubbles)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_FollowSounds name="(robot-last-action follow-sounds)" />
+            </Inverter>
+            <Inverter>
+              <RobotLastAction_BubblesLightsSounds name="(robot-last-action bubbles-lights-sounds)" />
+            </Inverter>
+          </Sequence>
+        </Fallback>
+        <KeepAwayBubbles name="(keep-away-bubbles)" />
+      </Sequence>
+      <Sequence>
+        <InfantActivity_Stationary name="(infant-activity stationary)" />
+        <Fallback>
+          <RobotLastAction_Follow name="(robot-last-action follow)" />
+          <RobotLastAction_Bubbles name="(robot-last-action bubbles)" />
+        </Fallback>
+        <Follow name="(follow)" />
       </Sequence>
       <Sequence>
         <InfantRobotDistance_DirectSocialInteraction name="(infant-robot-distance direct-social-interaction)" />
-        <KeepAwayBubbles name="(keep-away-bubbles)" />
+        <Sounds name="(sounds)" />
       </Sequence>
       <FollowSounds name="(follow-sounds)" />
     </Fallback>
@@ -37,6 +184,7 @@
   <TreeNodesModel>
     <Action ID="Bubbles" />
     <Action ID="BubblesLightsSounds" />
+    <Action ID="Follow" />
     <Action ID="FollowSounds" />
     <Condition ID="InfantActivity_MovingAway" />
     <Condition ID="InfantActivity_MovingToward" />
@@ -47,6 +195,14 @@
     <Condition ID="InfantWalking" />
     <Action ID="KeepAwayBubbles" />
     <Action ID="Lights" />
+    <Condition ID="RobotLastAction_Bubbles" />
+    <Condition ID="RobotLastAction_BubblesLightsSounds" />
+    <Condition ID="RobotLastAction_Follow" />
+    <Condition ID="RobotLastAction_FollowSounds" />
+    <Condition ID="RobotLastAction_KeepAway" />
+    <Condition ID="RobotLastAction_KeepAwayBubbles" />
+    <Condition ID="RobotLastAction_Lights" />
+    <Condition ID="RobotLastAction_Sounds" />
     <Action ID="Sounds" />
   </TreeNodesModel>
 </root>
