@@ -118,19 +118,20 @@ def phase_of(run: gobot.GobotRun, label: str) -> Phase:
                "status": str(s.status)} for s in steps]
     decisions = fitting.decisions(logged, label)
     starts = [int(d.where.split("step ")[-1]) for d in decisions]
-    rows, last = [], None
+    rows: list[dict[str, Any]] = []
+    last: str | None = None
     for k, (i, d) in enumerate(zip(starts, decisions)):
         j = starts[k + 1] if k + 1 < len(starts) else len(steps) - 1
         if len(d.actions) == 1 and d.next_true_atoms is not None and not d.cut:
             rows.append({"s": d.true_atoms, "a": d.actions[0], "t": d.next_true_atoms,
                          "i": i, "j": j, "last": last})
         last = d.actions[0] if len(d.actions) == 1 else last
-    states = [s.state for s in steps]
+    states: list[Any] = [s.state for s in steps]
     hidden = {}
     for r in rows:
-        for k in (r["i"], r["j"]):
-            state = states[k]
-            hidden[k] = (str(state["child_state"]), float(state["habituation"]))
+        for at in (r["i"], r["j"]):
+            state = states[at]
+            hidden[at] = (str(state["child_state"]), float(state["habituation"]))
     return Phase(rows, np.array([s["tracked"]["child"] for s in states]),
                  np.array([s["tracked"]["robot"] for s in states]),
                  np.array([s["robot"]["theta"] for s in states]),
