@@ -55,16 +55,16 @@ _MEASURES = {"mean_distance": ("child–robot distance", "m", 2),
              "approach": ("approach per decision (the model's reward)", "", 3)}
 
 
-def files(run: LoopRun) -> dict[str, bytes]:
+def files(run: LoopRun, models: bool = True) -> dict[str, bytes]:
     """Every output file by name: results.json, the figure, report.md, the fitted models
-    and the trees."""
+    and their fit reports (unless not `models`) and the trees."""
     drawn = figure(run.results)
     out = {"results.json": results_json(run.results.as_json()).encode("utf-8"),
            "gobot_loop.svg": drawn.svg, "gobot_loop.png": drawn.png,
            "report.md": report(run.results).encode("utf-8")}
-    for key, text in run.fitted.items():
+    for key, text in run.fitted.items() if models else ():
         out[f"gobot_fitted_{key}.ppddl"] = text.encode("utf-8")
-    for key, text in run.reports.items():
+    for key, text in run.reports.items() if models else ():
         out[f"gobot_fit_{key}.json"] = text.encode("utf-8")
     for name, xml in run.trees.items():
         if name != SYNTHESIZED:
@@ -730,17 +730,25 @@ def _why(r: LoopResult) -> str:
         "category), so an untried action is worth its worst case under ignorance; they "
         "still optimize the model's reward in the model's state (points 1 and 3).\n"
         f"3. **{_markov_heading(m)}**  " + _markov_text(m)
-        + f"  What happens next depends on what {'the three atoms' if _paper(r) else 'its atoms'} do not hold — the exact "
-        f"distance, whether the child is mid-bout or resting, where the robot faces, how "
-        f"habituated the child is, what the robot did before — and how those are "
-        f"distributed in a state depends on the policy that led there.  So the fitted "
+        + (f"  What happens next depends on what the three atoms do not hold — the exact "
+           f"distance, whether the child is mid-bout or resting, where the robot faces, how "
+           f"habituated the child is, what the robot did before — and how those are "
+           if _paper(r) else
+           f"  What happens next depends on what its atoms do not hold — how habituated the "
+           f"child is to bubbles (set by the robot's cues over the last minutes: the study's "
+           f"trees keep bubbles on longer than a random robot), where the child's bout goes, "
+           f"where the robot faces, the exact distance — and how those are ")
+        + f"distributed in a state depends on the policy that led there.  So the fitted "
         f"numbers are averages over the hidden situations the data-collecting trees "
         f"produced; a refit tree changes that mix the moment it runs, and the numbers it "
         f"was optimized for no longer describe what it meets (even the limit of infinitely "
         f"many sessions, `refit-limit`, is fitted to the study's trees, not to itself).  "
         f"Optimal in the MDP is not optimal in the world, and no amount of data fixes that; "
-        f"a richer state (the distance in finer steps, the child's bout, the last action) "
-        f"or re-collecting with each new tree could.\n"
+        + (f"a richer state (the distance in finer steps, the child's bout, the last action) "
+           f"or re-collecting with each new tree could.\n" if _paper(r) else
+           f"more state of the same kind splits the data into pairs too small to test or to "
+           f"fit (bench/RESULTS.md, the candidate states); re-collecting with each new tree "
+           f"could.\n")
         + (f"4. **The fit keeps the model's structure.**  Only "
            f"{format_number(100 * explained, 0)} % of the world's transitions under the "
            f"study's trees are ones the model can explain; the rest (a zone change after "
@@ -777,7 +785,8 @@ def _markov_text(m: Markov) -> str:
                 f"larger samples measure it.)")
     return (f"The same (state, action) leads to different successors under the study's "
             f"trees and under a random robot: of {m.compared} pairs with at least "
-            f"{m.at_least} decisions in both, {m.different} differ (χ² p < .05), total "
+            f"{m.at_least} decisions in both, {m.different} differ (χ² p < .05; "
+            f"{m.different_holm} after Holm's correction over the {m.compared}), total "
             f"variation {format_number(m.mean_tv, 3)} on average, up to "
             f"{format_number(m.max_tv, 3)}.")
 
