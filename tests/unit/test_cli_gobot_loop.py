@@ -136,6 +136,7 @@ def test_the_command_defaults_are_the_studys() -> None:
     assert face.SESSIONS == ",".join(map(str, gobot_loop.SESSIONS))
 
 
+@pytest.mark.slow
 def test_the_variant_loop_senses_walking_and_holds_out_its_written_tree(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """`--domain domains/gobot_variant.ppddl --sbt docs/gobot.xml --no-models`: the paper's
