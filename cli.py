@@ -85,13 +85,20 @@ def _with_force(parser: argparse.ArgumentParser) -> None:
 
 
 def argument_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
-    """The parser; `argv` names a world or study of the user's own, when it does."""
+    """The parser; `argv` names a world or study of the user's own, when it does.
+
+    Where `argv` starts with a command, only the module of that command registers its
+    subcommands: the others' ~250 arguments and ~15 parsers (and the worlds `simulate`
+    imports to list them) would cost a small compile a twentieth of its start-up
+    (bench/RESULTS.md).  Without a command, or with one btsynth does not have, every
+    command is registered, for the listing and the error."""
     parser = argparse.ArgumentParser(
         prog="btsynth",
         description="Compile a PPDDL model of a robot-child interaction into a behavior "
                     "tree that provably acts optimally under the model.")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for module in COMMANDS:
+    chosen = [module for module in COMMANDS if argv[:1] and argv[0] in module.NAMES]
+    for module in chosen or COMMANDS:
         if module in (simulate, study):
             module.register(commands, argv)
         else:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import re
 import subprocess
 import sys
@@ -101,6 +102,35 @@ def test_usage_errors_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
         cli.main(["check"])
     assert caught.value.code == 2
 
+
+
+def _subcommands(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+    action = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return dict(action.choices)
+
+
+def test_each_command_module_names_the_subcommands_it_registers() -> None:
+    """A command alone registers only its own module (start-up): the parser for it is the
+    full parser's, and every command of the full parser is some module's."""
+    full = _subcommands(cli.argument_parser())
+    assert set(full) == {n for m in cli.COMMANDS for n in m.NAMES}
+    for module in cli.COMMANDS:
+        for name in module.NAMES:
+            alone = _subcommands(cli.argument_parser([name]))
+            # (`simulate` and `study` list their worlds and studies when argv names them:
+            # the full parser, with the name later in argv, does too)
+            full = _subcommands(cli.argument_parser(["", name]))
+            assert set(alone) == set(module.NAMES), name
+            assert alone[name].format_help() == full[name].format_help(), name
+
+
+def test_a_command_btsynth_does_not_have_lists_the_commands(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as caught:
+        cli.main(["compiler", "x.ppddl"])
+    assert caught.value.code == 2
+    err = capsys.readouterr().err
+    assert "invalid choice: 'compiler'" in err and "'compile'" in err and "'study'" in err
 
 def test_the_console_script_reports_bad_input_without_a_traceback(tmp_path: Path) -> None:
     path = tmp_path / "bad.ppddl"
