@@ -11,18 +11,26 @@ from __future__ import annotations
 
 import argparse
 import gc
+import importlib
 import os
 import signal
 import sys
 import warnings
 from collections.abc import Sequence
 
-from btsynth.cli.commands import check, demonstrations, grade, learn, model, simulate, study, trees
 from btsynth.cli.files import OUTPUTS, check_outputs
 from btsynth.errors import BtsynthError
 from btsynth.precision import JSONInputError, NonFiniteError
 
-COMMANDS = (check, model, trees, simulate, learn, demonstrations, study, grade)
+COMMANDS = {"check": ("check",), "model": ("solve", "compile"),
+            "trees": ("render", "diff", "convert"), "simulate": ("simulate",),
+            "learn": ("fit", "sensitivity"), "demonstrations": ("learn",), "study": ("study",),
+            "grade": ("grade",)}
+"""The modules of `btsynth.cli.commands`, in the order `btsynth --help` lists their
+commands, and the subcommands each one's `register` adds."""
+
+LISTING = ("simulate", "study")
+"""The modules whose `register` reads argv: it names a world or study of the user's own."""
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -87,19 +95,20 @@ def _with_force(parser: argparse.ArgumentParser) -> None:
 def argument_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     """The parser; `argv` names a world or study of the user's own, when it does.
 
-    Where `argv` starts with a command, only the module of that command registers its
-    subcommands: the others' ~250 arguments and ~15 parsers (and the worlds `simulate`
-    imports to list them) would cost a small compile a twentieth of its start-up
-    (bench/RESULTS.md).  Without a command, or with one btsynth does not have, every
-    command is registered, for the listing and the error."""
+    Where `argv` starts with a command, only the module of that command is imported and
+    registers its subcommands: the others' modules, ~250 arguments and ~15 parsers would
+    cost a small compile 5-10 ms of its start-up (bench/RESULTS.md).  Without a command,
+    or with one btsynth does not have, every command is registered, for the listing and
+    the error."""
     parser = argparse.ArgumentParser(
         prog="btsynth",
         description="Compile a PPDDL model of a robot-child interaction into a behavior "
                     "tree that provably acts optimally under the model.")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
-    chosen = [module for module in COMMANDS if argv[:1] and argv[0] in module.NAMES]
-    for module in chosen or COMMANDS:
-        if module in (simulate, study):
+    chosen = [name for name, names in COMMANDS.items() if argv[:1] and argv[0] in names]
+    for name in chosen or COMMANDS:
+        module = importlib.import_module(f"btsynth.cli.commands.{name}")
+        if name in LISTING:
             module.register(commands, argv)
         else:
             module.register(commands)

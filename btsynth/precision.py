@@ -20,7 +20,6 @@ use it; its errors are `ValueError`s that the command line reports as messages.
 
 from __future__ import annotations
 
-import json
 import math
 import re
 from typing import Any
@@ -89,6 +88,7 @@ def rounded_data(data: Any, where: str = "") -> Any:
 
 def json_text(data: Any, *, indent: int | None = 1, sort_keys: bool = False) -> str:
     """`data` as JSON text, floats at 12 significant digits, with no trailing newline."""
+    import json  # here, not at the top: a command that writes no JSON starts without it
     return json.dumps(rounded_data(data), indent=indent, sort_keys=sort_keys,
                       allow_nan=False)
 
@@ -97,6 +97,7 @@ def read_json(text: str) -> Any:
     """JSON text as data, bounded: nesting at most `MAX_JSON_DEPTH` levels, numbers at most
     `MAX_JSON_DIGITS` characters and finite (no `NaN`, `Infinity`, `1e400`).  Anything else
     raises `JSONInputError` with the line and column where it is known."""
+    import json
     deep = _nesting(text)
     if deep is not None:
         raise JSONInputError(f"nested more than {MAX_JSON_DEPTH} levels deep", deep)

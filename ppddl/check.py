@@ -24,7 +24,6 @@ with a warning, as MDPSim does ("implicit declaration of type/predicate").
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from decimal import MAX_EMAX, MIN_EMIN, Context, Decimal
@@ -804,6 +803,7 @@ def _term_text(key: tuple[str, ...]) -> str:
 
 
 def _did_you_mean(name: str, known: list[str]) -> str:
+    import difflib  # for an error only: a good model's check starts without it
     close = difflib.get_close_matches(name, known, n=1, cutoff=0.75)
     return f" (did you mean '{close[0]}'?)" if close else ""
 

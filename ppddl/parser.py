@@ -13,7 +13,6 @@ as a uniform `probabilistic`; otherwise it stays a `OneOf` that the checker refu
 from __future__ import annotations
 
 import bisect
-import difflib
 import gc
 import os
 import re
@@ -852,5 +851,6 @@ def _join(words: list[str]) -> str:
 def _suggest(word: str, expected: list[str]) -> str | None:
     """A keyword close to a misspelled `word`: `:efect` → `:effect`, `action` → `:action`."""
     candidates = [e for e in expected if e[:1] == ":" or e.isalpha()]
+    import difflib  # for an error only: a good model's parse starts without it
     close = difflib.get_close_matches(word.casefold(), candidates, n=1, cutoff=0.75)
     return close[0] if close else None

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import errno
-import json
 import os
 import stat
 import sys
@@ -191,12 +190,12 @@ def json_list(path: Path, key: str) -> Iterator[Callable[[object], None]]:
     def add(item: object) -> None:
         nonlocal count
         text = json_text(item).replace("\n", "\n  ")
-        handle.write(("{\n " + json.dumps(key) + ": [\n  " if count == 0 else ",\n  ") + text)
+        handle.write(("{\n " + json_text(key, indent=None) + ": [\n  " if count == 0 else ",\n  ") + text)
         count += 1
 
     try:
         yield add
-        handle.write("\n ]\n}\n" if count else "{\n " + json.dumps(key) + ": []\n}\n")
+        handle.write("\n ]\n}\n" if count else "{\n " + json_text(key, indent=None) + ": []\n}\n")
         handle.flush()
         if temporary is not None:
             handle.close()

@@ -11,9 +11,9 @@ class Meter:
     """Progress of long work on stderr: a line redrawn on a terminal; elsewhere (a log
     file, CI) a plain line now and then, once the work has taken a couple of seconds."""
 
-    def __init__(self, stream: TextIO = sys.stderr, quiet_for: float = 2.0) -> None:
-        self.stream = stream
-        self.live = stream.isatty()
+    def __init__(self, stream: TextIO | None = None, quiet_for: float = 2.0) -> None:
+        self.stream = sys.stderr if stream is None else stream  # the one of now, not of import
+        self.live = self.stream.isatty()
         self.shown = False
         self.started = time.monotonic()
         self.quiet_for = quiet_for

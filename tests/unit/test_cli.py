@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import importlib
 import re
 import subprocess
 import sys
@@ -113,14 +114,19 @@ def test_each_command_module_names_the_subcommands_it_registers() -> None:
     """A command alone registers only its own module (start-up): the parser for it is the
     full parser's, and every command of the full parser is some module's."""
     full = _subcommands(cli.argument_parser())
-    assert set(full) == {n for m in cli.COMMANDS for n in m.NAMES}
-    for module in cli.COMMANDS:
-        for name in module.NAMES:
+    assert list(full) == [n for names in cli.COMMANDS.values() for n in names]
+    for module, names in cli.COMMANDS.items():
+        parser = argparse.ArgumentParser()
+        registered = parser.add_subparsers()
+        register = importlib.import_module(f"btsynth.cli.commands.{module}").register
+        register(registered, ["x"]) if module in cli.LISTING else register(registered)
+        assert tuple(_subcommands(parser)) == names, module
+        for name in names:
             alone = _subcommands(cli.argument_parser([name]))
             # (`simulate` and `study` list their worlds and studies when argv names them:
             # the full parser, with the name later in argv, does too)
             full = _subcommands(cli.argument_parser(["", name]))
-            assert set(alone) == set(module.NAMES), name
+            assert tuple(alone) == names, name
             assert alone[name].format_help() == full[name].format_help(), name
 
 

@@ -14,10 +14,6 @@ from btsynth.cli.progress import Meter
 from btsynth.errors import BtsynthError
 
 
-NAMES = ("check",)
-"""The subcommands `register` adds."""
-
-
 def register(commands: Commands) -> None:
     check_parser = commands.add_parser(
         "check", help="parse and check PPDDL files",

@@ -24,10 +24,6 @@ if TYPE_CHECKING:
 FOLDS = 5
 
 
-NAMES = ("learn",)
-"""The subcommands `register` adds."""
-
-
 def register(commands: Commands) -> None:
     parser = commands.add_parser(
         "learn", help="a tree learned from demonstrations (observed atoms, action taken)",

@@ -19,10 +19,6 @@ from btsynth.cli.files import STDOUT, read_text, write_json
 GESTURE_CHOICES = ("wave", "raise-one", "raise-two", "reach-out", "auto")
 
 
-NAMES = ("grade",)
-"""The subcommands `register` adds."""
-
-
 def register(commands: Commands) -> None:
     parser = commands.add_parser(
         "grade", help="score a recorded gesture as the NAO imitation grader does",

@@ -30,10 +30,6 @@ if TYPE_CHECKING:
     from bt_synth.learn import Demonstration
     from bt_synth.pipeline import Run
 
-NAMES = ("fit", "sensitivity")
-"""The subcommands `register` adds."""
-
-
 def register(commands: Commands) -> None:
     fit_parser = commands.add_parser(
         "fit", help="estimate a model's probabilities from session logs",

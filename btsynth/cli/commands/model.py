@@ -22,10 +22,6 @@ OBJECTIVE_CHECK_STATES = 100_000
 """`solve` also solves under the other objective (γ = 1 or 0.96) up to this many states."""
 
 
-NAMES = ("solve", "compile")
-"""The subcommands `register` adds."""
-
-
 def register(commands: Commands) -> None:
     solve_parser = commands.add_parser(
         "solve", help="ground a model to an MDP and solve it exactly",

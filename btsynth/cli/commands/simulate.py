@@ -20,10 +20,6 @@ OWN = ("a world of your own: package.module:Name (a bt_runtime.world.World), or 
        "of a btsynth.worlds entry point (docs/examples/turn_taking)")
 
 
-NAMES = ("simulate",)
-"""The subcommands `register` adds."""
-
-
 def register(commands: Commands, argv: Sequence[str] = ()) -> None:
     parser = commands.add_parser(
         "simulate", help="run a tree in a world, with BT.CPP's semantics",

@@ -21,10 +21,6 @@ STUDIES: dict[str, str] = {"aba": "btsynth.cli.studies.aba", "gobot": "btsynth.c
 """`btsynth study NAME` → the module that runs that study."""
 
 
-NAMES = ("study",)
-"""The subcommands `register` adds."""
-
-
 def register(commands: Commands, argv: Sequence[str] = ()) -> None:
     parser = commands.add_parser(
         "study", help="run a paper's study in simulation and analyse it",

@@ -24,10 +24,6 @@ def picture_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the widest picture auto draws tidy (default 2000 px)")
 
 
-NAMES = ("render", "diff", "convert")
-"""The subcommands `register` adds."""
-
-
 def register(commands: Commands) -> None:
     render_parser = commands.add_parser(
         "render", help="draw a tree as SVG, PNG, PDF or DOT",

@@ -36,6 +36,10 @@ def test_a_small_model_compiles_without_scipy(model: str, tmp_path: Path) -> Non
     assert not heavy
     assert count <= MODULES
     assert "bt_runtime.draw" not in names  # drawing only for a .dot output
+    # nor the other commands, JSON (no JSON is written) or difflib (for errors only)
+    assert not names & {"btsynth.cli.commands.learn", "btsynth.cli.commands.simulate",
+                        "btsynth.cli.worlds", "json", "difflib"}
+    assert "btsynth.cli.commands.model" in names
 
 
 def test_a_large_model_still_uses_the_sparse_solver(tmp_path: Path) -> None:
