@@ -5,7 +5,8 @@
 Each command runs `--repeat` times (default 5) in a fresh process; the table gives the
 median wall time and the median CPU time (user + sys of the process, from
 `/usr/bin/time`), because the machine is shared and wall time moves with its load, CPU
-time much less.  `python -c "import numpy"` is timed in the same run, alternating with
+time much less; and the median over rounds of each run's wall time over numpy's in the
+same round (the machine's speed drifts within a run).  `python -c "import numpy"` is timed in the same run, alternating with
 the commands, for the start-up ratios.  `--before DIR` also runs each command from another
 checkout (`python -m cli` there, with this checkout's interpreter), alternating with this
 one, for a before/after table.  Prints a markdown table for bench/RESULTS.md.
@@ -104,11 +105,18 @@ def main() -> None:
         runs = times[(name, side)]
         return statistics.median(r[0] for r in runs), statistics.median(r[1] for r in runs)
 
+    def paired(name: str) -> float:
+        """The median over rounds of wall / numpy's wall in the same round: each round runs
+        numpy's import just before the command, so a drift of the machine's speed over the
+        run cancels, which it does not in the ratio of the two medians."""
+        return statistics.median(r[0] / b[0] for r, b in zip(times[(name, "now")],
+                                                            times[("numpy", "now")]))
+
     base_wall, base_cpu = median("numpy", "now")
     head = "| command |" + (" before: wall, CPU |" if args.before else "") + \
-        " wall | CPU (user + sys) | wall / numpy | CPU / numpy |"
+        " wall | CPU (user + sys) | wall / numpy | CPU / numpy | paired wall / numpy |"
     print(head)
-    print("|---|" + ("---:|" if args.before else "") + "---:|---:|---:|---:|")
+    print("|---|" + ("---:|" if args.before else "") + "---:|---:|---:|---:|---:|")
     for name in names:
         wall, cpu = median(name, "now")
         before = ""
@@ -118,7 +126,7 @@ def main() -> None:
         shown = " ".join(a.replace("{tmp}", "/tmp").replace(str(ROOT / ".venv" / "bin") + "/", "")
                          for a in COMMANDS[name])
         print(f"| `{shown}` |{before} {wall:.3f} s | {cpu:.3f} s | {wall / base_wall:.2f} | "
-              f"{cpu / base_cpu:.2f} |")
+              f"{cpu / base_cpu:.2f} | {paired(name):.2f} |")
     sys.stdout.flush()
 
 
