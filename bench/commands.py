@@ -6,8 +6,8 @@ Each command runs `--repeat` times (default 5) in a fresh process; the table giv
 median wall time and the median CPU time (user + sys of the process, from
 `/usr/bin/time`), because the machine is shared and wall time moves with its load, CPU
 time much less; and the median over rounds of each run's wall time over numpy's in the
-same round (the machine's speed drifts within a run).  `python -c "import numpy"` is timed in the same run, alternating with
-the commands, for the start-up ratios.  `--before DIR` also runs each command from another
+same round (the machine's speed drifts within a run).  `python -c "import numpy"` is timed
+in the same run, alternating with the commands, for the start-up ratios.  `--before DIR` also runs each command from another
 checkout (`python -m cli` there, with this checkout's interpreter), alternating with this
 one, for a before/after table.  Prints a markdown table for bench/RESULTS.md.
 

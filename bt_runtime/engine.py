@@ -342,7 +342,8 @@ class Engine:
         the TreeNodesModel's defaults and mandatory ports, `_autoremap`."""
         ident = spec.name
         if ident not in self._trees:
-            raise self._error(spec, f"SubTree '{ident}' is not defined in this file")
+            raise self._error(spec, f"SubTree '{ident}' is not defined in this file or the "
+                              "files it includes")
         if ident in stack:
             raise self._error(spec, f"SubTree '{ident}' contains itself "
                               f"({' → '.join(stack + (ident,))})")

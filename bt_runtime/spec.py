@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import re
 import xml.etree.ElementTree as ET
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field, replace
 from enum import Enum
 from typing import TYPE_CHECKING
@@ -346,6 +346,52 @@ def from_xml(text: str, path: str = "<xml>") -> Tree:
     models = {(i, k) for i, k in declared.items() if k in ("Action", "Condition")} | used
     return Tree(tuple(trees), main, tuple(sorted(models)), tuple(sorted(guessed)),
                 Document(document.attributes, tuple(written), tuple(parts)))
+
+
+def includes(tree: Tree, path: str = "<xml>") -> tuple[tuple[str, int | None], ...]:
+    """The files `tree`'s document includes, as its `<include path="…"/>`s write them,
+    with their lines.  BT.CPP 4 reads a relative path from the including file's folder;
+    `ros_pkg` (a path inside a ROS package) needs ROS, which btsynth has not: refused."""
+    if tree.document is None:
+        return ()
+    found: list[tuple[str, int | None]] = []
+    for part in tree.document.parts:
+        if not isinstance(part, Element) or part.tag != "include":
+            continue
+        attributes = dict(part.attributes)
+        if "ros_pkg" in attributes:
+            raise TreeError(f'<include ros_pkg="{attributes["ros_pkg"]}">: a path inside a '
+                            "ROS package, which only ROS can find; write the path from this "
+                            "file's folder", path, part.line)
+        if not attributes.get("path", "").strip():
+            raise TreeError("<include> names no file (path=\"…\")", path, part.line)
+        found.append((attributes["path"].strip(), part.line))
+    return tuple(found)
+
+
+def with_included(tree: Tree, included: Sequence[tuple[str, Tree]], path: str = "<xml>"
+                  ) -> Tree:
+    """`tree` with the BehaviorTrees of the files it includes (each `(its path, its tree)`,
+    every file once), so that its SubTrees run and draw.  The main tree stays `tree`'s;
+    writing it back (`to_xml`) writes the `<include>`s as they were, not the trees they
+    bring.  A tree ID two files define is refused, as a file's own twice is."""
+    trees = list(tree.trees)
+    source = {ident: path for ident, _ in trees}
+    models = dict(tree.models)
+    for where, child in included:
+        for ident, node in child.trees:
+            if ident in source:
+                raise TreeError(f"BehaviorTree '{ident}' is defined twice: in {source[ident]} "
+                                f"and in {where}", path)
+            source[ident] = where
+            trees.append((ident, node))
+        for ident, kind in child.models:
+            if models.get(ident, LEAF) == LEAF:  # a file that says the kind decides it
+                models[ident] = kind
+    guessed = tuple(sorted(i for i in {*tree.guessed, *(g for _, c in included for g in c.guessed)}
+                           if models.get(i) == LEAF))
+    return replace(tree, trees=tuple(trees), models=tuple(sorted(models.items())),
+                   guessed=guessed)
 
 
 def _skip_leading_text(text: str) -> str:

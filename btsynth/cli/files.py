@@ -69,14 +69,59 @@ def read_tree(path: Path, forms: dict[str, str] | None = None) -> Tree:
     if suffix not in (".tree", ".xml"):
         raise BtsynthError(f"{path}: read trees from .xml (BT.CPP) or .tree (the reference's)")
     text = read_text(path)
-    tree = from_tree_text(text, str(path)) if suffix == ".tree" else from_xml(text, str(path))
+    if suffix == ".tree":
+        tree = from_tree_text(text, str(path))
+    else:
+        tree = from_xml(text, str(path))
+        found: dict[str, tuple[Path, Tree]] = {}
+        _include(tree, path, (os.path.realpath(path),), found)
+        if found:
+            from bt_runtime.spec import with_included
+            tree = with_included(tree, [(str(p), t) for p, t in found.values()], str(path))
     return rename_leaves(tree, forms) if forms else tree
+
+
+def _include(tree: Tree, path: Path, chain: tuple[str, ...],
+             found: dict[str, tuple[Path, Tree]]) -> None:
+    """Read what `tree` (read from `path`) includes, and what that includes, into `found`
+    (by real path, every file once): BT.CPP 4's `<include path>`, relative to the including
+    file's folder.  A file that includes itself again, an include nested deeper than
+    `MAX_DEPTH`, or one this run writes, is refused."""
+    from bt_runtime.spec import MAX_DEPTH, TreeError, from_xml, includes
+    for written, line in includes(tree, str(path)):
+        target = path.parent / written
+        real = os.path.realpath(target)
+        where = f'<include path="{written}">'
+        if real in chain:
+            loop = " → ".join(os.path.basename(c) for c in (*chain[chain.index(real):], real))
+            raise TreeError(f"{where}: the file includes itself ({loop})", str(path), line)
+        if len(chain) > MAX_DEPTH:
+            raise TreeError(f"{where}: includes nest more than {MAX_DEPTH} files deep",
+                            str(path), line)
+        if real in _WRITTEN:
+            raise TreeError(f"{where}: {target} is an output of this run; btsynth never "
+                            "overwrites what it reads", str(path), line)
+        if real in found:
+            continue
+        if not os.path.isfile(target):
+            raise TreeError(f"{where}: no such file {target}", str(path), line)
+        try:
+            text = read_text(target)
+        except BtsynthError as error:
+            raise TreeError(f"{where}: {error}", str(path), line) from None
+        child = from_xml(text, str(target))
+        found[real] = (target, child)
+        _include(child, target, (*chain, real), found)
 
 
 def read_labels(path: Path | None) -> dict[str, str]:
     from bt_runtime.labels import parse_labels
     return {} if path is None else parse_labels(read_text(path), str(path))
 
+
+_WRITTEN: set[str] = set()
+"""The real paths of the files this run writes (set by `check_outputs`): an input named
+in another input, as an `<include>` is, must not be one of them either."""
 
 OUTPUTS = ("output", "report", "json", "svg", "export")
 """The options (by dest) that name a file a command writes; every other path is an input."""
@@ -93,6 +138,8 @@ def check_outputs(args: argparse.Namespace) -> None:
         paths = value if isinstance(value, list) else [value]
         paths = [p for p in paths if isinstance(p, Path)]
         (outputs if dest in OUTPUTS else inputs).extend(paths)
+    _WRITTEN.clear()
+    _WRITTEN.update(os.path.realpath(out) for out in outputs if out != STDOUT)
     read = {}
     for p in inputs:
         if p != STDOUT and p.exists():
@@ -190,7 +237,8 @@ def json_list(path: Path, key: str) -> Iterator[Callable[[object], None]]:
     def add(item: object) -> None:
         nonlocal count
         text = json_text(item).replace("\n", "\n  ")
-        handle.write(("{\n " + json_text(key, indent=None) + ": [\n  " if count == 0 else ",\n  ") + text)
+        opening = "{\n " + json_text(key, indent=None) + ": [\n  "
+        handle.write((opening if count == 0 else ",\n  ") + text)
         count += 1
 
     try:
