@@ -73,12 +73,33 @@ def read_tree(path: Path, forms: dict[str, str] | None = None) -> Tree:
         tree = from_tree_text(text, str(path))
     else:
         tree = from_xml(text, str(path))
+        _note_inferred_main(tree, path)
         found: dict[str, tuple[Path, Tree]] = {}
         _include(tree, path, (os.path.realpath(path),), found)
         if found:
             from bt_runtime.spec import with_included
             tree = with_included(tree, [(str(p), t) for p, t in found.values()], str(path))
     return rename_leaves(tree, forms) if forms else tree
+
+
+def _note_inferred_main(tree: Tree, path: Path) -> None:
+    """BT.CPP 4's `createTreeFromFile` refuses a file of several BehaviorTrees that does not
+    say which one runs (a program names it: `createTree("ID")`, as BT.CPP's tutorials do);
+    btsynth takes the one no SubTree names, and says so."""
+    document = tree.document
+    if document is None or len(document.trees) < 2:
+        return
+    said = dict(document.attributes)
+    if "main_tree_to_execute" in said or "main_tree" in said:
+        return
+    named = {n.name for _, root in tree.trees for n in root.walk() if n.kind == "SubTree"}
+    unnamed = [ident for ident, _ in tree.trees if ident not in named]
+    why = "the one no SubTree names" if unnamed == [tree.main] else "the first"
+    print(f"note: {path}: {len(document.trees)} BehaviorTrees and no main_tree_to_execute: "
+          f"btsynth takes '{tree.main}' ({why}); BT.CPP 4's "
+          "createTreeFromFile refuses such a file, a program names the tree "
+          f'(createTree("{tree.main}")) or the file does (main_tree_to_execute)',
+          file=sys.stderr)
 
 
 def _include(tree: Tree, path: Path, chain: tuple[str, ...],
