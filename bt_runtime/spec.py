@@ -18,7 +18,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field, replace
 from enum import Enum
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 from xml.parsers import expat
 
 from btsynth.errors import BtsynthError
@@ -42,6 +42,7 @@ BUILTIN_LEAVES = {"AlwaysSuccess": "Action", "AlwaysFailure": "Action", "Sleep":
 """BT.CPP 4.8's built-in leaves (its factory registers them) and their kinds."""
 KINDS = ("Action", "Condition", "Control", "Decorator", "SubTree")
 LEAF = "Leaf"  # the kind of a leaf neither the file nor BT.CPP's built-ins say
+COMMENT = "!--"  # the tag of an `Element` that is a comment (no element can have it)
 PRE_CONDITIONS = ("_failureIf", "_successIf", "_skipIf", "_while")
 POST_CONDITIONS = ("_onHalted", "_onFailure", "_onSuccess", "_post")
 """The pre- and post-condition attributes, in the order BT.CPP evaluates them."""
@@ -97,6 +98,8 @@ class Node:
     attributes: tuple[tuple[str, str], ...] = ()  # other XML attributes (ports), in order
     line: int | None = field(default=None, compare=False)
     form: str = field(default="", compare=False)  # "Action" when written <Action ID="…"/>
+    comments: tuple[str, ...] = field(default=(), compare=False)  # <!-- --> just before it
+    closing: tuple[str, ...] = field(default=(), compare=False)  # after its last child
 
     @property
     def is_leaf(self) -> bool:
@@ -123,7 +126,8 @@ class Node:
 @dataclass(frozen=True, slots=True)
 class Element:
     """An XML element kept as written: the `<TreeNodesModel>`, an `<include>`, anything
-    else a file holds beside its trees."""
+    else a file holds beside its trees; a comment is one of tag `COMMENT`, its text as
+    written."""
 
     tag: str
     attributes: tuple[tuple[str, str], ...] = ()
@@ -148,11 +152,14 @@ class Document:
     """What a BT.CPP file holds beside its trees' nodes, so that writing it back loses
     nothing: the root's attributes, each `<BehaviorTree>`'s attributes (its `ID` only when
     the file wrote one), and the root's children in order (a tree by its index, any other
-    element as an `Element`)."""
+    element, a comment too, as an `Element`).  A comment inside a tree is kept on the node
+    it precedes (`Node.comments`), or on its parent after the last child (`Node.closing`);
+    a comment outside `<root>` is not kept."""
 
     attributes: tuple[tuple[str, str], ...]
     trees: tuple[tuple[tuple[str, str], ...], ...]
     parts: tuple[int | Element, ...]
+    closing: tuple[tuple[str, ...], ...] = ()  # each tree's comments after its root node
 
 
 @dataclass(frozen=True, slots=True)
@@ -262,7 +269,11 @@ def to_xml(tree: Tree) -> str:
             written = dict(document.trees[part]) if part < len(document.trees) else {"ID": ""}
             if "ID" in written:
                 written["ID"] = ident
-            ET.SubElement(root, "BehaviorTree", written).append(_element(node))
+            block = ET.SubElement(root, "BehaviorTree", written)
+            block.extend(ET.Comment(c) for c in node.comments)
+            block.append(_element(node))
+            if part < len(document.closing):
+                block.extend(ET.Comment(c) for c in document.closing[part])
     ET.indent(root, space="  ")
     body = ET.tostring(root, encoding="unicode", short_empty_elements=True)
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + body + "\n"
@@ -278,11 +289,15 @@ def _element(node: Node) -> ET.Element:
     tag = "SubTree" if node.kind == "SubTree" else node.form or node.tag
     element = ET.Element(tag, attributes)
     for child in node.children:
+        element.extend(ET.Comment(c) for c in child.comments)
         element.append(_element(child))
+    element.extend(ET.Comment(c) for c in node.closing)
     return element
 
 
-def _raw(part: Element) -> ET.Element:
+def _raw(part: Element) -> ET.Element[Any]:
+    if part.tag == COMMENT:
+        return ET.Comment(part.text)
     element = ET.Element(part.tag, dict(part.attributes))
     element.text = part.text or None
     for child in part.children:
@@ -316,6 +331,7 @@ def from_xml(text: str, path: str = "<xml>") -> Tree:
     guessed: set[str] = set()
     trees: list[tuple[str, Node]] = []
     written: list[tuple[tuple[str, str], ...]] = []
+    closing: list[tuple[str, ...]] = []
     parts: list[int | Element] = []
     for element in document.children:
         if element.tag != "BehaviorTree":
@@ -323,12 +339,14 @@ def from_xml(text: str, path: str = "<xml>") -> Tree:
             continue
         attributes = dict(element.attributes)
         ident = attributes.get("ID") or f"BehaviorTree_{len(trees)}"
-        if len(element.children) != 1:
+        nodes, after = _commented(element.children)
+        if len(nodes) != 1:
             raise TreeError(f"BehaviorTree '{ident}' must have exactly one root node, not "
-                            f"{len(element.children)}", path, element.line)
+                            f"{len(nodes)}", path, element.line)
         parts.append(len(trees))
         written.append(element.attributes)
-        trees.append((ident, _node(element.children[0], declared, path, guessed)))
+        closing.append(after)
+        trees.append((ident, _node(*nodes[0][:1], declared, path, guessed, nodes[0][1])))
     if not trees:
         raise TreeError("no <BehaviorTree> in this file", path, document.line)
     ids = [i for i, _ in trees]
@@ -345,7 +363,8 @@ def from_xml(text: str, path: str = "<xml>") -> Tree:
     used = {(n.tag, n.kind) for _, t in trees for n in t.walk() if n.is_leaf}
     models = {(i, k) for i, k in declared.items() if k in ("Action", "Condition")} | used
     return Tree(tuple(trees), main, tuple(sorted(models)), tuple(sorted(guessed)),
-                Document(document.attributes, tuple(written), tuple(parts)))
+                Document(document.attributes, tuple(written), tuple(parts),
+                         tuple(closing) if any(closing) else ()))
 
 
 def includes(tree: Tree, path: str = "<xml>") -> tuple[tuple[str, int | None], ...]:
@@ -458,10 +477,27 @@ def _unreferenced(trees: list[tuple[str, Node]]) -> str | None:
     return roots[0] if len(roots) == 1 else None
 
 
-def _node(element: Element, declared: dict[str, str], path: str, guessed: set[str]) -> Node:
+def _commented(elements: tuple[Element, ...]
+               ) -> tuple[list[tuple[Element, tuple[str, ...]]], tuple[str, ...]]:
+    """The elements that are not comments, each with the comments just before it; and the
+    comments after the last."""
+    nodes: list[tuple[Element, tuple[str, ...]]] = []
+    pending: list[str] = []
+    for element in elements:
+        if element.tag == COMMENT:
+            pending.append(element.text)
+        else:
+            nodes.append((element, tuple(pending)))
+            pending = []
+    return nodes, tuple(pending)
+
+
+def _node(element: Element, declared: dict[str, str], path: str, guessed: set[str],
+          comments: tuple[str, ...] = ()) -> Node:
     tag = _ALIASES.get(element.tag, element.tag)
     attributes = dict(element.attributes)
-    children = tuple(_node(c, declared, path, guessed) for c in element.children)
+    nodes, closing = _commented(element.children)
+    children = tuple(_node(c, declared, path, guessed, said) for c, said in nodes)
     line, form = element.line, ""
     if tag in ("Action", "Condition", "Control", "Decorator") and "ID" in attributes:
         form, tag = tag, attributes.pop("ID")  # the explicit v3 form <Action ID="…"/>
@@ -470,7 +506,8 @@ def _node(element: Element, declared: dict[str, str], path: str, guessed: set[st
             kind = "Decorator" if tag in DECORATORS else "Control"
     elif tag == "SubTree":
         ident = attributes.pop("ID", "")
-        return Node("SubTree", "SubTree", ident, children, tuple(attributes.items()), line)
+        return Node("SubTree", "SubTree", ident, children, tuple(attributes.items()), line,
+                    comments=comments, closing=closing)
     elif tag in CONTROLS:
         kind = "Control"
     elif tag in DECORATORS:
@@ -487,11 +524,12 @@ def _node(element: Element, declared: dict[str, str], path: str, guessed: set[st
     name = attributes.pop("name", "")
     if kind in ("Action", "Condition") and children:
         raise TreeError(f"leaf '{tag}' has children", path, line)
-    return Node(tag, kind, name, children, tuple(attributes.items()), line, form)
+    return Node(tag, kind, name, children, tuple(attributes.items()), line, form, comments,
+                closing)
 
 
 def _parse(text: str) -> Element:
-    """Parse XML with expat into `Element`s with their lines (comments dropped)."""
+    """Parse XML with expat into `Element`s with their lines, comments as `COMMENT`s."""
     parser = expat.ParserCreate()
     stack: list[tuple[str, list[tuple[str, str]], list[Element], list[str], int]] = []
     roots: list[Element] = []
@@ -511,7 +549,12 @@ def _parse(text: str) -> Element:
         if stack:
             stack[-1][3].append(text)
 
+    def comment(text: str) -> None:
+        if stack:  # (one before or after <root> is not kept)
+            stack[-1][2].append(Element(COMMENT, (), (), text, parser.CurrentLineNumber))
+
     parser.StartElementHandler = start
+    parser.CommentHandler = comment
     parser.EndElementHandler = end
     parser.CharacterDataHandler = data
     parser.Parse(text, True)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 from bt_runtime.spec import (
@@ -138,3 +140,35 @@ def test_reference_trees_are_read(corpus: object) -> None:
     sbt = from_tree_text((shared / "reference" / "gobot" / "sbt.tree").read_text())
     assert mbt.counts()["total"] == 37
     assert sbt.counts()["total"] == 16
+
+
+COMMENTED = """<root BTCPP_format="4" main_tree_to_execute="T">
+  <!-- between the root's children -->
+  <BehaviorTree ID="T">
+    <!-- before the tree's root node -->
+    <Sequence>
+      <!-- before a child --><!-- and another -->
+      <AlwaysSuccess/>
+      <Action ID="X"><!-- inside a leaf --></Action>
+      <!-- after the last child -->
+    </Sequence>
+    <!-- after the root node -->
+  </BehaviorTree>
+  <TreeNodesModel><!-- in the model --><Action ID="X"/></TreeNodesModel>
+</root>
+"""
+
+
+def test_comments_are_written_back_where_they_were() -> None:
+    tree = from_xml(COMMENTED)
+    written = to_xml(tree)
+    texts = [" between the root's children ", " before the tree's root node ",
+             " before a child ", " and another ", " inside a leaf ", " after the last child ",
+             " after the root node ", " in the model "]
+    at = [written.find(f"<!--{t}-->") for t in texts]
+    assert -1 not in at and at == sorted(at), written
+    assert to_xml(from_xml(written)) == written  # and stay put
+    # they are not nodes: the tree is the one of the file without them
+    bare = from_xml(re.sub(r"<!--.*?-->", "", COMMENTED))
+    assert tree == bare and "<!--" not in to_xml(bare)
+    assert [n.tag for n in tree.root.walk()] == ["Sequence", "AlwaysSuccess", "X"]
