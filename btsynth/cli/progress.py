@@ -31,7 +31,10 @@ class Meter:
             self._show(f"searching the tree: {tried} of at most {budget} children priced")
 
     def reading(self, done: int, total: int) -> None:
-        """Characters of a PPDDL file parsed, of `total`."""
+        """Characters of a PPDDL file parsed, of `total` (a file under a million characters
+        is read in well under a second, and said no more than "0.0 of 0.0 million")."""
+        if total < 1_000_000:
+            return
         self._show(f"reading: {done / 1e6:,.1f} of {total / 1e6:,.1f} million characters")
 
     def files(self, count: int, total: int) -> None:

@@ -100,6 +100,7 @@ TEXT_FILES = {
     f"{REF}mdp_to_bt/src/input/vacuum_ppddl_domain.txt": "ok",
 }
 
+PROGRESS = re.compile(r"^(checking \d+/\d+|reading: [\d.,]+ of [\d.,]+ million characters)$")
 LINE = re.compile(r"^(?P<path>.+?)(?::(?P<where>\d+:\d+: error: .*)|: ok|: (?P<bare>error: .*))$")
 
 
@@ -111,6 +112,8 @@ def run_check(corpus: Path, paths: list[str], capsys: pytest.CaptureFixture[str]
     assert out[-1].endswith("failed")
     results: dict[str, str] = {}
     for line in captured.err.splitlines() + out[:-1]:
+        if PROGRESS.match(line):  # the meter's line on stderr past a couple of seconds
+            continue
         match = LINE.match(line)
         assert match, line
         relative = str(Path(match["path"]).relative_to(corpus))
