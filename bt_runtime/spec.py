@@ -6,8 +6,8 @@ decorators, the model ID for leaves), a `kind` ("Action", "Condition", "Control"
 (for synthesized leaves, the PPDDL form of the atom or action they stand for), their
 other XML attributes (ports, and the `_skipIf`-style pre- and post-conditions) in order,
 and children.  A tree read from XML keeps the rest of its file (`Document`: the root's
-attributes, `<include>`s, the `<TreeNodesModel>` as written), so that writing it back
-loses nothing but comments and layout.  This module imports nothing of btsynth's
+attributes, `<include>`s, the `<TreeNodesModel>`, comments, as written), so that writing
+it back loses nothing but layout.  This module imports nothing of btsynth's
 planning side: it reads any BT.CPP v4 tree, hand-written and Groot2-saved ones included.
 """
 
@@ -21,6 +21,7 @@ from enum import Enum
 from typing import TYPE_CHECKING, Any
 from xml.parsers import expat
 
+from bt_runtime.limits import MAX_NODES
 from btsynth.errors import BtsynthError
 
 if TYPE_CHECKING:
@@ -801,6 +802,36 @@ INSTANT = {"AlwaysSuccess": SUCCESS, "AlwaysFailure": FAILURE, "Script": SUCCESS
            "SetBlackboard": SUCCESS, "UnsetBlackboard": SUCCESS}
 """Built-in leaves that finish at once, whatever the blackboard (for one tick's checking,
 what they write is not read)."""
+
+
+def expanded(tree: Tree, path: str = "", max_nodes: int = MAX_NODES) -> Node:
+    """The main tree with each SubTree replaced by the tree it names, as BT.CPP's factory
+    builds it: what one tick of the whole tree ticks (`select` reads no blackboard, so a
+    SubTree's remapping does not matter to it).  A SubTree naming no tree or containing
+    itself, and an expansion past `max_nodes` nodes, are located `TreeError`s."""
+    trees = dict(tree.trees)
+    count = 0
+
+    def inline(node: Node, stack: tuple[str, ...]) -> Node:
+        nonlocal count
+        count += 1
+        if count > max_nodes:
+            raise TreeError(f"the tree has more than {max_nodes:,} nodes with its SubTrees "
+                            "expanded", path, node.line)
+        if node.kind == "SubTree":
+            if node.name not in trees:
+                raise TreeError(f"SubTree '{node.name}' is not defined in this file or the "
+                                "files it includes", path, node.line)
+            if node.name in stack:
+                raise TreeError(f"SubTree '{node.name}' contains itself "
+                                f"({' → '.join((*stack, node.name))})", path, node.line)
+            count -= 1  # the SubTree node is replaced, not kept
+            return inline(trees[node.name], (*stack, node.name))
+        children = tuple(inline(c, stack) for c in node.children)
+        same = all(a is b for a, b in zip(children, node.children))
+        return node if same else replace(node, children=children)
+
+    return inline(trees[tree.main], (tree.main,))
 
 
 def check_one_tick(root: Node, path: str = "") -> None:

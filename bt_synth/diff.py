@@ -16,7 +16,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from bt_runtime.spec import BUILTIN_LEAVES, LEAF, Node, Tree, model_id, select
+from bt_runtime.spec import BUILTIN_LEAVES, LEAF, Node, Tree, expanded, model_id, select
 from bt_synth.errors import BudgetError
 from bt_synth.mdp import MDP
 from bt_synth.options import MAX_EDIT_WORK
@@ -299,6 +299,7 @@ def policy(tree: Tree, mdp: MDP) -> tuple[np.ndarray, list[str | None], list[str
     static = {"(" + " ".join(x) + ")" for x in g.static}
     actions = {x.text: i for i, x in enumerate(g.actions)}
     bound, unknown = bind(tree, mdp)
+    root = expanded(bound)  # its SubTrees inlined, as BT.CPP builds it
     chosen = np.full(mdp.n_states, -1, dtype=np.int64)
     picked: list[str | None] = []
     for s in range(mdp.n_states):
@@ -308,7 +309,7 @@ def policy(tree: Tree, mdp: MDP) -> tuple[np.ndarray, list[str | None], list[str
             v = variable.get(node.name)
             return node.name in static if v is None else bool(state >> v & 1)
 
-        _, running, _ = select(bound.root, holds)
+        _, running, _ = select(root, holds)
         picked.append((running.name or running.tag) if running is not None else None)
         index = actions.get(running.name) if running is not None else None
         if index is not None and mdp.available[index, s]:

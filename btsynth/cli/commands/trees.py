@@ -146,12 +146,12 @@ def diff(args: argparse.Namespace) -> int:
     if args.domain is not None:  # the trees' leaves bound as `simulate model` binds them
         from bt_runtime.engine import SUCCESS
         from bt_runtime.mocks.model import registration_of
-        from bt_runtime.spec import check_one_tick
+        from bt_runtime.spec import check_one_tick, expanded
         from bt_runtime.world import bind
         from bt_synth.ground import atom_text
         from bt_synth.pipeline import Stage
         for tree, path in ((a, args.a), (b, args.b)):
-            check_one_tick(tree.root, str(path))
+            check_one_tick(expanded(tree, str(path)), str(path))
         solved, _ = run_model(args, Stage.SOLVE, args.domain, args.problem)
         g = solved.mdp.grounding
         atoms = [atom_text(x) for x in (*g.atoms, *g.static)]

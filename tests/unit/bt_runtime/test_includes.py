@@ -11,7 +11,7 @@ import pytest
 import cli
 from bt_runtime.engine import Engine, Registry
 from bt_runtime.leaves import Leaf
-from bt_runtime.spec import FAILURE, SUCCESS, Status, from_xml, to_xml
+from bt_runtime.spec import FAILURE, SUCCESS, Status, TreeError, expanded, from_xml, to_xml
 from btsynth.cli.files import read_tree
 
 
@@ -145,3 +145,40 @@ def test_btsynth_cpps_own_include_trees_load_whole(corpus: Path) -> None:
         named = {n.name for _, root in tree.trees for n in root.walk() if n.kind == "SubTree"}
         assert named <= defined and len(defined) >= 2, path.name
         Engine(tree, Registry(), path=str(path)).tick()
+
+
+def test_a_tree_that_wraps_another_behaves_as_it(tmp_path: Path,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    """`diff --domain` ticks SubTrees as BT.CPP builds them: inlined."""
+    root = Path(__file__).resolve().parents[3]
+    (tmp_path / "gobot.xml").write_text((root / "docs" / "gobot.xml").read_text())
+    ident = from_xml((root / "docs" / "gobot.xml").read_text()).main
+    wrap = tree_file(tmp_path / "wrap.xml", "Wrap", f'<SubTree ID="{ident}"/>',
+                     includes=("gobot.xml",))
+    assert cli.main(["diff", str(wrap), str(tmp_path / "gobot.xml"), "--domain",
+                     str(root / "domains" / "gobot.ppddl")]) == 0
+    out = capsys.readouterr().out
+    assert "A 12.0990 (100.0 % of optimal), B 12.0990 (100.0 % of optimal)" in out, out
+    assert "≠" not in out  # the same action in every state
+
+
+def test_expanding_subtrees_refuses_what_bt_cpp_cannot_build(tmp_path: Path) -> None:
+    loop = from_xml('<root BTCPP_format="4" main_tree_to_execute="A">'
+                    '<BehaviorTree ID="A"><SubTree ID="B"/></BehaviorTree>'
+                    '<BehaviorTree ID="B"><Sequence><SubTree ID="A"/></Sequence>'
+                    "</BehaviorTree></root>", "loop.xml")
+    with pytest.raises(TreeError, match=r"loop.xml:1: error: SubTree 'A' contains itself "
+                                        r"\(A → B → A\)"):
+        expanded(loop, "loop.xml")
+    # a SubTree used twice at each of 12 levels: 4,096 copies of the last tree
+    levels = "".join(f'<BehaviorTree ID="T{i}"><Sequence><SubTree ID="T{i + 1}"/>'
+                     f'<SubTree ID="T{i + 1}"/></Sequence></BehaviorTree>' for i in range(12))
+    doubling = from_xml(f'<root BTCPP_format="4" main_tree_to_execute="T0">{levels}'
+                        '<BehaviorTree ID="T12"><AlwaysSuccess/></BehaviorTree></root>')
+    assert sum(1 for _ in expanded(doubling).walk()) == 4095 + 4096
+    with pytest.raises(TreeError, match="more than 1,000 nodes with its SubTrees expanded"):
+        expanded(doubling, "d.xml", max_nodes=1000)
+    missing = from_xml('<root BTCPP_format="4"><BehaviorTree ID="A"><SubTree ID="Z"/>'
+                       "</BehaviorTree></root>")
+    with pytest.raises(TreeError, match="SubTree 'Z' is not defined"):
+        expanded(missing)
