@@ -89,7 +89,7 @@ def render(args: argparse.Namespace) -> int:
     from bt_runtime.dot import to_dot
     from bt_runtime.draw import Arrangement, tree_svg
     from bt_runtime.labels import shown
-    from bt_runtime.spec import Status, select
+    from bt_runtime.spec import Status, TreeError, select
     labels = read_labels(args.labels)
     tree = read_tree(args.tree, labels)
     status: dict[int, Status] = {}
@@ -97,7 +97,10 @@ def render(args: argparse.Namespace) -> int:
         true = {a.strip() for a in re.findall(r"\([^()]*\)|[^,()]+", args.state)
                 if a.strip()}
         true = {labels.get(a, a if a.startswith("(") else f"({a})") for a in true}
-        _, _, status = select(tree.root, lambda node: node.name in true)
+        try:
+            _, _, status = select(tree.root, lambda node: node.name in true)
+        except TreeError as error:  # located in this file (the picture is of its main tree)
+            raise TreeError(error.message, str(args.tree), error.line) from None
     short = shown(labels)
     arrangement = Arrangement(args.layout)
     width = _max_width(args)

@@ -40,3 +40,14 @@ def test_which_tree_runs_is_said_when_the_file_does_not_say(
     else:
         assert f"note: {path}: 2 BehaviorTrees and no main_tree_to_execute: {note}" in err
         assert "createTreeFromFile refuses such a file" in err
+
+
+def test_a_state_the_picture_cannot_show_names_the_file(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "two.xml"
+    path.write_text(TWO.format(main=' main_tree_to_execute="Main"', first="Helper",
+                               second="Main", named="Helper"))
+    assert cli.main(["render", str(path), "--state", "(x)", "-o", str(tmp_path / "t.svg")]) \
+        == 1
+    assert capsys.readouterr().err == \
+        f"{path}:3: error: a SubTree node has no one-tick meaning here\n"
