@@ -357,7 +357,7 @@ def from_xml(text: str, path: str = "<xml>") -> Tree:
     root_attributes = dict(document.attributes)
     main = root_attributes.get("main_tree_to_execute") or root_attributes.get("main_tree")
     if main is None:
-        main = ids[0] if len(ids) == 1 else _unreferenced(trees) or ids[0]
+        main = ids[0] if len(ids) == 1 else unreferenced(trees) or ids[0]
     elif main not in ids:
         raise TreeError(f"main_tree_to_execute names '{main}', but the trees are "
                         f"{', '.join(ids)}", path, document.line)
@@ -471,7 +471,7 @@ def _tolerate(text: str) -> str:
     return "".join(out)
 
 
-def _unreferenced(trees: list[tuple[str, Node]]) -> str | None:
+def unreferenced(trees: Sequence[tuple[str, Node]]) -> str | None:
     """The tree no SubTree refers to, when several are given without a main one."""
     referenced = {n.name for _, t in trees for n in t.walk() if n.kind == "SubTree"}
     roots = [i for i, _ in trees if i not in referenced]

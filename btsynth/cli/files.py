@@ -92,9 +92,8 @@ def _note_inferred_main(tree: Tree, path: Path) -> None:
     said = dict(document.attributes)
     if "main_tree_to_execute" in said or "main_tree" in said:
         return
-    named = {n.name for _, root in tree.trees for n in root.walk() if n.kind == "SubTree"}
-    unnamed = [ident for ident, _ in tree.trees if ident not in named]
-    why = "the one no SubTree names" if unnamed == [tree.main] else "the first"
+    from bt_runtime.spec import unreferenced
+    why = "the one no SubTree names" if unreferenced(tree.trees) == tree.main else "the first"
     print(f"note: {path}: {len(document.trees)} BehaviorTrees and no main_tree_to_execute: "
           f"btsynth takes '{tree.main}' ({why}); BT.CPP 4's "
           "createTreeFromFile refuses such a file, a program names the tree "
