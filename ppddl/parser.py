@@ -1,9 +1,11 @@
 """Parse PPDDL text into the AST of `ppddl.ast`.
 
 The grammar (`grammar.lark`) is LALR(1); the transformer runs inside the parser, so no
-parse tree is built.  Every error is a `PPDDLError` with a location: Lark's exceptions are
-translated here, with the common mistakes named (`match_examples`) and an unclosed `(`
-reported where it was opened rather than at the end of the file.
+parse tree is built.  Lark analyses the grammar; `ppddl.lalr` runs its tables (cached in
+the user's cache folder) without importing Lark, and where it refuses a text Lark parses
+it, so that every error is Lark's.  Every error is a `PPDDLError` with a location: Lark's
+exceptions are translated here, with the common mistakes named (`match_examples`) and an
+unclosed `(` reported where it was opened rather than at the end of the file.
 
 Numbers are read exactly, and one that a float cannot hold (the later stages compute with
 floats) is an error where it is written.  `Dialect(oneof="uniform")` reads FOND's `oneof`
@@ -23,17 +25,9 @@ from contextvars import ContextVar
 from dataclasses import replace
 from fractions import Fraction
 from functools import cache
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
-from lark import Lark, Token, Transformer
-from lark.exceptions import (
-    UnexpectedCharacters,
-    UnexpectedEOF,
-    UnexpectedInput,
-    UnexpectedToken,
-    VisitError,
-)
-
+import ppddl.lalr as lalr
 from ppddl.ast import (
     Action, And, Arithmetic, AtMostOnce, Atom, Branch, Comparison, Conjunction, Constant,
     ConstraintAnd, ConstraintForall, Definition, Delete, Domain, Effect, Equals, Exists,
@@ -43,8 +37,13 @@ from ppddl.ast import (
 )
 from ppddl.dialect import STRICT, Dialect
 from ppddl.errors import PPDDLError
+from ppddl.lalr import Token
 from ppddl.text import BOM
 from ppddl.text import decode as decode
+
+if TYPE_CHECKING:
+    from lark import Lark
+    from lark.exceptions import UnexpectedInput
 
 MAX_DEPTH = 200
 """Deepest parenthesis nesting accepted; real files stay below 30."""
@@ -71,15 +70,9 @@ def parse(text: str, path: str = "<string>", dialect: Dialect = STRICT
     gc.disable()
     try:
         _check_nesting(text)
-        definitions: tuple[Definition, ...] = _parser().parse(text)  # type: ignore[assignment]
+        definitions = _parse(text)
     except PPDDLError as error:
         raise error.located(path, text) from None
-    except UnexpectedInput as error:
-        raise _translate(error, text).located(path, text) from None
-    except VisitError as error:  # defensive: the inline transformer does not wrap
-        if isinstance(error.orig_exc, PPDDLError):
-            raise error.orig_exc.located(path, text) from None
-        raise
     finally:
         _TOTAL.reset(total)
         _TRANSFORMER.empty()
@@ -123,33 +116,97 @@ def _uniform(e: Effect) -> Effect:
     return e
 
 
+def _parse(text: str) -> tuple[Definition, ...]:
+    """The definitions of `text` by `lalr`'s tables where it reads the text, else by Lark,
+    whose exception becomes a `PPDDLError` (both call the same transformer)."""
+    tables = _tables()
+    if tables is not None:
+        try:
+            return tables.parse(text)  # type: ignore[no-any-return]
+        except lalr.Refused:
+            _TRANSFORMER.empty()
+    from lark.exceptions import UnexpectedInput, VisitError
+    try:
+        return _parser().parse(text)  # type: ignore[return-value]
+    except UnexpectedInput as error:
+        raise _translate(error, text) from None
+    except VisitError as error:  # defensive: the inline transformer does not wrap
+        if isinstance(error.orig_exc, PPDDLError):
+            raise error.orig_exc from None
+        raise
+
+
 @cache
-def _parser() -> Lark:
+def _tables() -> lalr.Tables | None:
+    """The grammar's tables for `lalr`: from the cache when it holds them for this
+    grammar, this Lark and this Python, else taken from Lark's analysis (and cached);
+    None where `lalr` cannot reproduce Lark's parser (then Lark parses)."""
+    grammar = _grammar()
+    key = (grammar, _lark_stamp(), sys.version)
+    folder = _cache_folder()
+    path = os.path.join(folder, "ppddl-grammar.tables") if folder else None
+    data = lalr.read(path, key) if path else None
+    try:
+        if data is None:
+            data = lalr.build(_parser())
+            if path:
+                lalr.write(path, key, data)
+        return lalr.Tables(data, _TRANSFORMER)
+    except ValueError:
+        return None
+
+
+def _lark_stamp() -> tuple[str, int, int]:
+    """Which Lark is installed, without importing it: its package file's path, size and
+    time (a new Lark may analyse the grammar otherwise)."""
+    import importlib.util
+
+    spec = importlib.util.find_spec("lark")
+    origin = spec.origin if spec is not None and spec.origin else ""
+    try:
+        stat = os.stat(origin)
+    except OSError:
+        return origin, -1, -1
+    return origin, stat.st_size, stat.st_mtime_ns
+
+
+def _grammar() -> str:
     # Beside this module in a checkout and in any install (package data); not through
     # importlib.resources, whose imports (tempfile, zipfile, …) cost 5-8 ms a start-up.
     with open(os.path.join(os.path.dirname(__file__), "grammar.lark"), encoding="utf-8"
               ) as source:
-        grammar = source.read()
-    return Lark(grammar, parser="lalr", lexer="contextual", transformer=_TRANSFORMER,
-                maybe_placeholders=False, cache=_grammar_cache())
+        return source.read()
 
 
-def _grammar_cache() -> str | bool:
-    """Where Lark keeps the analysed grammar between runs (65 ms of every command's start):
-    the user's cache folder, never a shared temporary one (the file is a pickle).  Lark
-    checks the grammar's hash on loading and rebuilds when it changed or the file is
-    unreadable; without a writable folder, no cache."""
-    import lark
+@cache
+def _parser() -> Lark:
+    """Lark's parser of the grammar, with the transformer inline: for the tables, for the
+    texts `lalr` refuses, and for the examples of mistakes."""
+    from lark import Lark
 
+    path = _cache_folder()
+    cache: str | bool = False
+    if path:
+        import lark
+        cache = os.path.join(path, f"ppddl-grammar-lark-{lark.__version__}.cache")
+    return Lark(_grammar(), parser="lalr", lexer="contextual", transformer=_TRANSFORMER,
+                maybe_placeholders=False, cache=cache)
+
+
+def _cache_folder() -> str | None:
+    """Where the analysed grammar is kept between runs (65 ms of every command's start):
+    the user's cache folder, never a shared temporary one (Lark's file is a pickle).  Each
+    file says what it was made from and is rebuilt when that changed or it is unreadable;
+    without a writable folder, no cache."""
     home = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
     folder = os.path.join(home, "btsynth")
     try:
         os.makedirs(folder, mode=0o700, exist_ok=True)
     except OSError:
-        return False
+        return None
     if not os.access(folder, os.W_OK):
-        return False
-    return os.path.join(folder, f"ppddl-grammar-lark-{lark.__version__}.cache")
+        return None
+    return folder
 
 
 # ---------------------------------------------------------------- transformer
@@ -196,16 +253,18 @@ def _span(first: Token | Any, last: Token | Any | None = None) -> Span:
     """Span from the start of token, name or node `first` to the end of `last` (default:
     itself): one `Span` made, the commonest call of the parse.  (The lexer sets every
     position of a token; Lark types them as optional.)"""
-    if isinstance(first, Token):
-        line, column, start = first.line or 0, first.column or 0, first.start_pos or 0
+    if isinstance(first, str):  # a token, `lalr`'s or Lark's (a str with the same fields)
+        token: Token = first  # type: ignore[assignment]
+        line, column, start = token.line or 0, token.column or 0, token.start_pos or 0
     elif isinstance(first, tuple):
         _, start, line, column = first
     else:
         span: Span = first.span
         line, column, start = span.line, span.column, span.start
     last = first if last is None else last
-    if isinstance(last, Token):
-        end_line, end_column, end = last.end_line or 0, last.end_column or 0, last.end_pos or 0
+    if isinstance(last, str):
+        token = last  # type: ignore[assignment]
+        end_line, end_column, end = token.end_line or 0, token.end_column or 0, token.end_pos or 0
     elif isinstance(last, tuple):
         term, end, end_line, end_column = last
         end += len(term.spelling)
@@ -293,7 +352,7 @@ def _merge_sections(items: list[_Section], what: str,
     return merged
 
 
-class _ToAst(Transformer[Token, Any]):
+class _ToAst:
     """Build AST nodes; each callback gets the children of one rule, tokens included.
 
     A name or variable becomes an `_At` (its shared term object and where it is), not a
@@ -306,7 +365,6 @@ class _ToAst(Transformer[Token, Any]):
     atoms = 0  # atoms built, for the progress reports
 
     def __init__(self) -> None:
-        super().__init__()
         # For the parse running (`parse` empties them at its end): one term object a
         # spelling, one tuple of variables (an atom's terms) a tuple of spellings, one
         # tuple of type names a value, one number a spelling.  (No attribute may have a
@@ -539,7 +597,7 @@ class _ToAst(Transformer[Token, Any]):
         pending: list[Function] = []
         items = iter(c)
         for item in items:
-            if isinstance(item, Token):  # MINUS type
+            if isinstance(item, str):  # MINUS type (a token)
                 kind = next(items)
                 if not pending:
                     raise PPDDLError("'-' must follow the functions it gives a type to",
@@ -770,6 +828,8 @@ _EXAMPLES: dict[str, tuple[bool, list[str]]] = {
 
 @cache
 def _mistakes() -> dict[tuple[int, str], tuple[str, bool]]:
+    from lark.exceptions import UnexpectedToken
+
     table: dict[tuple[int, str], tuple[str, bool]] = {}
     for label, (at_previous, examples) in _EXAMPLES.items():
         for example in examples:
@@ -782,6 +842,8 @@ def _mistakes() -> dict[tuple[int, str], tuple[str, bool]]:
 
 def _translate(error: UnexpectedInput, text: str) -> PPDDLError:
     """Turn a Lark exception into a located `PPDDLError` with a readable message."""
+    from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedToken
+
     if isinstance(error, UnexpectedCharacters):
         offset = error.pos_in_stream or 0
         char = text[offset] if offset < len(text) else ""
@@ -802,7 +864,7 @@ def _translate(error: UnexpectedInput, text: str) -> PPDDLError:
     if mistake is not None:
         label, at_previous = mistake
         previous = error.state.value_stack[-1] if error.state.value_stack else None
-        if at_previous and isinstance(previous, Token):
+        if at_previous and isinstance(previous, str):  # a token
             span = _span(previous)
         return PPDDLError(label, span)
     expected = sorted({_describe(t) for t in error.expected if t not in _HIDDEN})

@@ -312,11 +312,10 @@ def test_errors_are_located(text: str, line: int, column: int) -> None:
 
 def test_the_grammar_cache_lives_in_the_users_cache_folder_or_nowhere(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    from ppddl.parser import _grammar_cache
+    from ppddl.parser import _cache_folder
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
-    where = _grammar_cache()
-    assert isinstance(where, str) and where.startswith(str(tmp_path / "cache" / "btsynth"))
+    assert _cache_folder() == str(tmp_path / "cache" / "btsynth")
     blocker = tmp_path / "file"
     blocker.write_text("not a folder")
     monkeypatch.setenv("XDG_CACHE_HOME", str(blocker))
-    assert _grammar_cache() is False  # no cache, and no error
+    assert _cache_folder() is None  # no cache, and no error

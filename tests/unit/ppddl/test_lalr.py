@@ -1,0 +1,267 @@
+"""`ppddl.lalr` parses as Lark does (issue 24: a parse that does not import Lark).
+
+The oracle is Lark's own parser of the same grammar with the same transformer
+(`ppddl.parser._parser()`).  The texts: the bundled domains, the reference's models, the
+corpus, hand-made texts at the corners of the contextual lexer (keywords where only a name
+fits, keywords in any case, letters whose case folds outside ASCII), and broken variants of
+real models made by a seeded generator written here, apart from the code it tests.  Every
+text must give the same AST, spans and token types included, or the same error; where
+Lark raises an `UnexpectedInput`, `lalr` must refuse (and `parse` then asks Lark).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import marshal
+import os
+import random
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from ppddl import lalr, parser
+from ppddl.errors import PPDDLError
+from ppddl.parser import parse
+
+ROOT = Path(__file__).resolve().parents[3]
+CORPUS = ROOT.parent / "shared" / "corpus"
+DOMAINS = sorted((ROOT / "domains").glob("*.ppddl"))
+CORPUS_FILES = sorted(p for p in CORPUS.rglob("*") if p.suffix in (".pddl", ".ppddl"))
+
+
+def outcome(run: Any, text: str) -> tuple[Any, ...]:
+    """("ok", value), ("refused",), ("unexpected",) for a Lark `UnexpectedInput`, or
+    ("error", type, message) for any other exception."""
+    from lark.exceptions import UnexpectedInput
+    try:
+        return ("ok", run(text))
+    except lalr.Refused:
+        return ("refused",)
+    except UnexpectedInput:
+        return ("unexpected",)
+    except Exception as error:  # noqa: BLE001 - the comparison is the test
+        return ("error", type(error).__name__, str(error))
+    finally:
+        parser._TRANSFORMER.empty()
+
+
+def both(text: str) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
+    tables = parser._tables()
+    assert tables is not None, "lalr cannot read this Lark's tables"
+    return outcome(tables.parse, text), outcome(parser._parser().parse, text)
+
+
+def same(a: Any, b: Any, where: str = "") -> None:
+    """Equal, field by field: the fields kept out of equality (spans) and the exact types
+    (a token where Lark leaves a token) included."""
+    assert type(a) is type(b), f"{where}: {type(a).__name__} vs {type(b).__name__}"
+    if dataclasses.is_dataclass(a):
+        for field in dataclasses.fields(a):
+            same(getattr(a, field.name), getattr(b, field.name), f"{where}.{field.name}")
+    elif isinstance(a, (tuple, list)):
+        assert len(a) == len(b), f"{where}: {len(a)} vs {len(b)} items"
+        for i, (x, y) in enumerate(zip(a, b)):
+            same(x, y, f"{where}[{i}]")
+    else:
+        assert a == b, f"{where}: {a!r} vs {b!r}"
+
+
+def agree(text: str) -> str:
+    """Assert `lalr` and Lark agree on `text`; say how ("ok", "refused", "error")."""
+    ours, lark = both(text)
+    if ours[0] == "refused":
+        assert lark[0] == "unexpected", f"lalr refused what Lark gives {lark[:2]!r}"
+        return "refused"
+    assert lark[0] != "unexpected", f"lalr gives {ours[:2]!r} where Lark fails"
+    assert ours[0] == lark[0]
+    if ours[0] == "ok":
+        same(ours[1], lark[1])
+    else:
+        assert ours == lark
+    return ours[0]  # type: ignore[no-any-return]
+
+
+def read(path: Path) -> str:
+    return parser.decode(path.read_bytes()).removeprefix("\ufeff")
+
+
+@pytest.mark.parametrize("path", [
+    pytest.param(p, marks=pytest.mark.slow) if p.stat().st_size > 1_000_000 else p
+    for p in DOMAINS], ids=lambda p: p.name)  # the 3.7 MB variant takes 8 s
+def test_the_bundled_domains_parse_to_lark_s_ast_spans_included(path: Path) -> None:
+    assert agree(read(path)) == "ok"
+
+
+def _corpus(every: int) -> list[Path]:
+    return CORPUS_FILES[::every]
+
+
+@pytest.mark.skipif(not CORPUS_FILES, reason="no corpus beside the checkout")
+def test_a_sample_of_the_corpus_parses_as_lark_parses_it() -> None:
+    kinds = [agree(read(p)) for p in _corpus(8)]
+    assert kinds.count("ok") > 90  # the sample is mostly good files ...
+    assert set(kinds) <= {"ok", "refused", "error"}
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not CORPUS_FILES, reason="no corpus beside the checkout")
+def test_the_whole_corpus_parses_as_lark_parses_it() -> None:
+    kinds = [agree(read(p)) for p in CORPUS_FILES]
+    assert kinds.count("ok") > 780 and "refused" in kinds  # ... and some broken ones
+
+
+CORNERS = [
+    # names that are keywords elsewhere, where only a name fits
+    ("(define (domain and) (:types or not - either) (:constants when - or)"
+     " (:predicates (forall ?x - not) (exists)) (:action increase :parameters (?x - or)"
+     " :effect (forall ?x)))"),
+    ("(define (problem problem) (:domain domain) (:objects define domain - problem)"
+     " (:init (and) (probabilistic)) (:goal (imply)))"),
+    # keywords in any case
+    ("(DEFINE (DOMAIN D) (:REQUIREMENTS :Probabilistic-Effects) (:Predicates (P))"
+     " (:ACTION A :Effect (PROBABILISTIC 1/2 (P) .5 (AND (NOT (P)) (INCREASE (REWARD) 1)))))"),
+    # a keyword that is only the start of a word
+    "(define (domain d) (:actionx a))",
+    "(definedomain d)",
+    "(define (domain d) (:action a :effect (andx (p))))",
+    "(define (domain d) (:action a :effect (probabilistic 0.5(p)0.5(q))))",
+    # letters whose case folds to ASCII: Lark's expressions take them in keywords
+    "(define (domain d) (:action a :effect (ſcale-up (reward) 2)))",
+    "(define (domain d) (:action a :effect (probabiliſtic 1 (p))))",
+    "(define (domain d) (:action a :effect (and (K))))",
+    "(define (domain d) (:action a :precondition (\u0130mply (p) (q))))",
+    "(define (domain d) (:actıon a))",
+    # numbers, signs and operators
+    ("(define (problem p) (:domain d) (:init (= (f) -3) (= (g) +.5e3) (= (h) 1/3))"
+     " (:metric maximize (- (* 2 (f)) (/ (g) -1))) (:goal-reward 1e-3))"),
+    "(define (problem p) (:domain d) (:goal (and (<= (f) 2) (> 1 (g)) (= ?x y))))",
+    # comments, byte-order marks and other white space, also not ASCII
+    "; café\n(define (domain d) ; ünïcode\n\t(:predicates (p)) \ufeff\r\n)",
+    "(define (domain d)\n\n  (:predicates\n    (p ?x)   ; a comment\n    (q)))\n",
+    # broken: characters and tokens no state takes, and an early end
+    "(define (domain d) @)",
+    "(define (domain d) (:predicates (p ?)))",
+    "(define (domain d) (:action a :effect (probabilistic p (q))))",
+    "(define (domain d) (:action a",
+    "",
+]
+
+
+@pytest.mark.parametrize("text", CORNERS)
+def test_the_corners_of_the_contextual_lexer(text: str) -> None:
+    agree(text)
+
+
+def test_the_corners_include_refusals_and_errors() -> None:
+    kinds = {agree(t) for t in CORNERS}
+    assert kinds == {"ok", "refused"}
+
+
+PIECES = ["(", ")", " ", "\n", "and", "AND", "not", ":action", ":Effect", "-", "?x", "0.5",
+          "1/3", "-2", "+", "ſ", "K", "İ", "ı", "é", "define", "domain", ":domain",
+          "probabilistic", "oneof", "=", "<=", ";c\n", "\ufeff", ":goal-reward", "increase",
+          "either", "x-y", "9", ".", "e5", "at-most-once", "or", ":parameters", "forall",
+          " - t", "1/0", "9e99999"]
+
+
+def broken(text: str, rng: random.Random) -> str:
+    """`text` with one to three edits: a character dropped, a stretch upper-cased, or a
+    piece inserted."""
+    for _ in range(rng.randint(1, 3)):
+        i = rng.randrange(len(text) + 1)
+        edit = rng.random()
+        if edit < 0.3:
+            text = text[:i] + text[i + 1:]
+        elif edit < 0.5:
+            n = rng.randint(1, 8)
+            text = text[:i] + text[i:i + n].upper() + text[i + n:]
+        else:
+            text = text[:i] + rng.choice(PIECES) + text[i:]
+    return text
+
+
+def test_broken_models_are_refused_exactly_where_lark_fails() -> None:
+    rng = random.Random(2412)
+    models = [read(p)[:3000] for p in DOMAINS] + CORNERS[:3]
+    kinds = [agree(broken(rng.choice(models), rng)) for _ in range(1500)]
+    assert kinds.count("ok") > 200 and kinds.count("refused") > 200
+    assert "error" in kinds  # a callback's own error (a '-' with no names, …) also agrees
+
+
+def test_parse_gives_lark_s_message_where_lalr_refuses() -> None:
+    tables = parser._tables()
+    assert tables is not None
+    with pytest.raises(lalr.Refused):
+        tables.parse("(define (domain d) (:action :parameters ()))")
+    parser._TRANSFORMER.empty()
+    with pytest.raises(PPDDLError, match="1:29: error: an action needs a name"):
+        parse("(define (domain d) (:action :parameters ()))", "x.ppddl")
+
+
+# ---------------------------------------------------------------- the cache
+
+
+@pytest.fixture
+def cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    parser._tables.cache_clear()
+    yield tmp_path / "btsynth" / "ppddl-grammar.tables"
+    parser._tables.cache_clear()
+
+
+def test_the_tables_are_cached_for_their_grammar_lark_and_python(cache: Path) -> None:
+    assert parser._tables() is not None
+    key, data = marshal.loads(cache.read_bytes())
+    assert key[0] == parser._grammar() and key[2] == sys.version
+    assert lalr.read(str(cache), key) == data
+    assert lalr.read(str(cache), (key[0] + " ", *key[1:])) is None  # another grammar
+
+
+@pytest.mark.parametrize("stored", [b"", b"not marshal", marshal.dumps(("other key", {}))])
+def test_a_stale_or_broken_cache_is_rebuilt(cache: Path, stored: bytes) -> None:
+    cache.parent.mkdir(parents=True)
+    cache.write_bytes(stored)
+    assert parser._tables() is not None
+    key, _ = marshal.loads(cache.read_bytes())
+    assert key[0] == parser._grammar()
+    assert agree(read(DOMAINS[0])) == "ok"
+
+
+def test_without_a_cache_folder_the_tables_come_from_lark(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(blocker))
+    parser._tables.cache_clear()
+    try:
+        assert parser._tables() is not None
+    finally:
+        parser._tables.cache_clear()
+
+
+def test_build_refuses_a_lark_it_does_not_reproduce() -> None:
+    from lark import Lark
+    grammar = parser._grammar()
+    with pytest.raises(ValueError, match="placeholders"):
+        lalr.build(Lark(grammar, parser="lalr", lexer="contextual", maybe_placeholders=True))
+    with pytest.raises(ValueError, match="not one lalr reads"):
+        lalr.build(Lark(grammar, parser="earley", maybe_placeholders=False))
+
+
+def test_a_compile_with_the_tables_cached_does_not_import_lark(tmp_path: Path) -> None:
+    code = ("import sys, cli\n"
+            "status = cli.main(sys.argv[1:])\n"
+            "print('LARK', 'lark' in sys.modules, file=sys.stderr)\n"
+            "sys.exit(status)\n")
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    command = [sys.executable, "-c", code, "compile", str(ROOT / "domains" / "gobot.ppddl"),
+               "-o", str(tmp_path / "tree.xml")]
+    first = subprocess.run(command, cwd=tmp_path, env=env, capture_output=True, text=True,
+                           check=True)
+    again = subprocess.run(command, cwd=tmp_path, env=env, capture_output=True, text=True,
+                           check=True)
+    assert "LARK True" in first.stderr  # the cache is made from Lark's analysis ...
+    assert "LARK False" in again.stderr  # ... and then Lark is not needed
