@@ -17,6 +17,7 @@ import signal
 import sys
 import warnings
 from collections.abc import Sequence
+from typing import Any
 
 from btsynth.cli.files import OUTPUTS, check_outputs
 from btsynth.errors import BtsynthError
@@ -92,6 +93,40 @@ def _with_force(parser: argparse.ArgumentParser) -> None:
                             help="replace an output file even when it is read-only")
 
 
+class _Formatter(argparse.HelpFormatter):
+    """argparse's help formatter with the terminal's width found as `shutil` finds it
+    ($COLUMNS, else the terminal's, else 80), without importing `shutil`, which argparse
+    does for every parser and which brings zlib, bz2 and lzma: 3 ms of every start-up."""
+
+    def __init__(self, prog: str, indent_increment: int = 2, max_help_position: int = 24,
+                 width: int | None = None) -> None:
+        if width is None:
+            width = _columns() - 2
+        super().__init__(prog, indent_increment, max_help_position, width)
+
+
+def _columns() -> int:
+    try:
+        columns = int(os.environ["COLUMNS"])
+    except (KeyError, ValueError):
+        columns = 0
+    if columns <= 0:
+        stream = sys.__stdout__
+        try:
+            columns = (os.get_terminal_size(stream.fileno()).columns or 80) if stream else 80
+        except (AttributeError, ValueError, OSError):
+            columns = 80
+    return columns
+
+
+class _Parser(argparse.ArgumentParser):
+    """An `ArgumentParser` whose help is laid out by `_Formatter`."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("formatter_class", _Formatter)
+        super().__init__(*args, **kwargs)
+
+
 def argument_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     """The parser; `argv` names a world or study of the user's own, when it does.
 
@@ -100,11 +135,11 @@ def argument_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     cost a small compile 5-10 ms of its start-up (bench/RESULTS.md).  Without a command,
     or with one btsynth does not have, every command is registered, for the listing and
     the error."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="btsynth",
         description="Compile a PPDDL model of a robot-child interaction into a behavior "
                     "tree that provably acts optimally under the model.")
-    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     chosen = [name for name, names in COMMANDS.items() if argv[:1] and argv[0] in names]
     for name in chosen or COMMANDS:
         module = importlib.import_module(f"btsynth.cli.commands.{name}")
