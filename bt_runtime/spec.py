@@ -389,6 +389,19 @@ def includes(tree: Tree, path: str = "<xml>") -> tuple[tuple[str, int | None], .
     return tuple(found)
 
 
+def with_include_paths(tree: Tree, path: Callable[[str], str]) -> Tree:
+    """`tree` with each `<include path="…"/>` of its document written as `path(written)`:
+    for a copy of the file in another folder, whose relative paths must start there."""
+    if tree.document is None:
+        return tree
+    parts = tuple(
+        replace(part, attributes=tuple((k, path(v.strip()) if k == "path" else v)
+                                       for k, v in part.attributes))
+        if isinstance(part, Element) and part.tag == "include" else part
+        for part in tree.document.parts)
+    return replace(tree, document=replace(tree.document, parts=parts))
+
+
 def with_included(tree: Tree, included: Sequence[tuple[str, Tree]], path: str = "<xml>"
                   ) -> Tree:
     """`tree` with the BehaviorTrees of the files it includes (each `(its path, its tree)`,

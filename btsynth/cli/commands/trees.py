@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 from bt_synth.options import MAX_EDIT_WORK
@@ -120,7 +122,8 @@ def convert(args: argparse.Namespace) -> int:
     tree = read_tree(args.input, labels)
     suffix = args.output.suffix.lower()
     if suffix == ".xml":
-        write(args.output, to_xml(tree))
+        from bt_runtime.spec import with_include_paths
+        write(args.output, to_xml(with_include_paths(tree, _rebased(args.input, args.output))))
     elif suffix == ".tree":
         try:
             text = to_tree_text(tree, exact=True)
@@ -135,6 +138,23 @@ def convert(args: argparse.Namespace) -> int:
                       lambda: to_dot(tree, short))
     print(f"wrote {args.output}")
     return 0
+
+
+def _rebased(source: Path, target: Path) -> Callable[[str], str]:
+    """An `<include>` path written in `source`, as written if `target` is in the same
+    folder, else from `target`'s folder to the same file (BT.CPP reads it from there)."""
+    here = os.path.dirname(os.path.abspath(source))
+    there = os.path.dirname(os.path.abspath(target))
+
+    def path(written: str) -> str:
+        if here == there or os.path.isabs(written):
+            return written
+        target_file = os.path.normpath(os.path.join(here, written))
+        try:
+            return Path(os.path.relpath(target_file, there)).as_posix()
+        except ValueError:  # another drive
+            return target_file
+    return path
 
 
 def diff(args: argparse.Namespace) -> int:

@@ -182,3 +182,26 @@ def test_expanding_subtrees_refuses_what_bt_cpp_cannot_build(tmp_path: Path) -> 
                        "</BehaviorTree></root>")
     with pytest.raises(TreeError, match="SubTree 'Z' is not defined"):
         expanded(missing)
+
+
+def test_a_copy_in_another_folder_includes_the_same_files(tmp_path: Path) -> None:
+    parent = family(tmp_path / "trees")
+    for out, written in ((tmp_path / "elsewhere" / "deep" / "copy.xml",
+                          "../../trees/child/child.xml"),
+                         (tmp_path / "trees" / "child" / "copy.xml", "child.xml"),
+                         (tmp_path / "trees" / "copy.xml", "child/child.xml")):
+        out.parent.mkdir(parents=True, exist_ok=True)
+        assert cli.main(["convert", str(parent), str(out)]) == 0
+        assert f'<include path="{written}" />' in out.read_text()
+        assert run_once(out) == ["Blink", "Wave"]  # the SubTrees are found from the copy
+
+
+def test_an_absolute_include_path_is_kept(tmp_path: Path) -> None:
+    family(tmp_path / "trees")
+    child = tmp_path / "trees" / "child" / "child.xml"
+    top = tree_file(tmp_path / "top.xml", "Top", '<SubTree ID="Child"/>',
+                    includes=(str(child),), models='<Action ID="Blink"/>')
+    out = tmp_path / "other" / "copy.xml"
+    out.parent.mkdir()
+    assert cli.main(["convert", str(top), str(out)]) == 0
+    assert f'<include path="{child}" />' in out.read_text()
