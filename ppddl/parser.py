@@ -144,7 +144,7 @@ def _tables() -> lalr.Tables | None:
     grammar = _grammar()
     key = (grammar, _lark_stamp(), sys.version)
     folder = _cache_folder()
-    path = os.path.join(folder, "ppddl-grammar.tables") if folder else None
+    path = os.path.join(folder, _tables_name(key)) if folder else None
     data = lalr.read(path, key) if path else None
     try:
         if data is None:
@@ -154,6 +154,14 @@ def _tables() -> lalr.Tables | None:
         return lalr.Tables(data, _TRANSFORMER)
     except ValueError:
         return None
+
+
+def _tables_name(key: tuple[object, ...]) -> str:
+    """The cache file of the tables for `key`: one a grammar, Lark and Python, so that two
+    installs (a checkout's and a clone's) do not rebuild each other's."""
+    import zlib
+
+    return f"ppddl-grammar-{zlib.crc32(repr(key).encode()):08x}.tables"
 
 
 def _lark_stamp() -> tuple[str, int, int]:

@@ -17,6 +17,7 @@ import os
 import random
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -205,10 +206,11 @@ def test_parse_gives_lark_s_message_where_lalr_refuses() -> None:
 
 
 @pytest.fixture
-def cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+def cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[Path]:
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
     parser._tables.cache_clear()
-    yield tmp_path / "btsynth" / "ppddl-grammar.tables"
+    key = (parser._grammar(), parser._lark_stamp(), sys.version)
+    yield tmp_path / "btsynth" / parser._tables_name(key)
     parser._tables.cache_clear()
 
 
@@ -265,3 +267,12 @@ def test_a_compile_with_the_tables_cached_does_not_import_lark(tmp_path: Path) -
                            check=True)
     assert "LARK True" in first.stderr  # the cache is made from Lark's analysis ...
     assert "LARK False" in again.stderr  # ... and then Lark is not needed
+
+
+def test_two_installs_keep_a_file_each(cache: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    assert parser._tables() is not None
+    monkeypatch.setattr(parser, "_lark_stamp", lambda: ("/another/lark/__init__.py", 1, 2))
+    parser._tables.cache_clear()
+    assert parser._tables() is not None
+    files = sorted(cache.parent.glob("ppddl-grammar-*.tables"))
+    assert cache in files and len(files) == 2
