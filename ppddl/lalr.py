@@ -349,13 +349,17 @@ def _callback(transformer: object, origin: str, name: str, expand1: bool,
     spec = tuple(include)
 
     def filtered(children: list[Any], call: Callback = call) -> Any:
-        kept: list[Any] = []
+        kept: list[Any] | None = None
         for i, splice in spec:
-            if splice:
+            if kept is None:
+                # a list the rule starts with is taken over, not copied: a long `thing*`
+                # is a left-recursive rule, each reduction adding one item (as Lark does)
+                kept = children[i] if splice else [children[i]]
+            elif splice:
                 kept.extend(children[i])
             else:
                 kept.append(children[i])
-        return call(kept)
+        return call([] if kept is None else kept)
     return filtered
 
 

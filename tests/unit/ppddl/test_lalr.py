@@ -276,3 +276,15 @@ def test_two_installs_keep_a_file_each(cache: Path, monkeypatch: pytest.MonkeyPa
     assert parser._tables() is not None
     files = sorted(cache.parent.glob("ppddl-grammar-*.tables"))
     assert cache in files and len(files) == 2
+
+
+def test_a_long_list_grows_in_place() -> None:
+    """`thing*` is a left-recursive `_rule`; each reduction must add its item to the list
+    so far, not copy it (a 50 MB file's `:init` took quadratic time when it was copied)."""
+    grow = lalr._callback(object(), "__init_star_0", "__init_star_0", False,
+                          [(0, True), (1, False)])
+    items: list[Any] = ["a"]
+    assert grow([items, "b"]) is items and items == ["a", "b"]
+    # a rule that starts with a token starts a list of its own
+    fresh = lalr._callback(object(), "__x", "__x", False, [(0, False), (1, True)])
+    assert fresh(["a", items]) == ["a", "a", "b"] and items == ["a", "b"]
