@@ -28,9 +28,7 @@ from ppddl.errors import PPDDLError
 from ppddl.parser import parse
 
 ROOT = Path(__file__).resolve().parents[3]
-CORPUS = ROOT.parent / "shared" / "corpus"
 DOMAINS = sorted((ROOT / "domains").glob("*.ppddl"))
-CORPUS_FILES = sorted(p for p in CORPUS.rglob("*") if p.suffix in (".pddl", ".ppddl"))
 
 
 def outcome(run: Any, text: str) -> tuple[Any, ...]:
@@ -96,21 +94,19 @@ def test_the_bundled_domains_parse_to_lark_s_ast_spans_included(path: Path) -> N
     assert agree(read(path)) == "ok"
 
 
-def _corpus(every: int) -> list[Path]:
-    return CORPUS_FILES[::every]
+def ppddl_files(corpus: Path) -> list[Path]:
+    return sorted(p for p in corpus.rglob("*") if p.suffix in (".pddl", ".ppddl"))
 
 
-@pytest.mark.skipif(not CORPUS_FILES, reason="no corpus beside the checkout")
-def test_a_sample_of_the_corpus_parses_as_lark_parses_it() -> None:
-    kinds = [agree(read(p)) for p in _corpus(8)]
+def test_a_sample_of_the_corpus_parses_as_lark_parses_it(corpus: Path) -> None:
+    kinds = [agree(read(p)) for p in ppddl_files(corpus)[::8]]
     assert kinds.count("ok") > 90  # the sample is mostly good files ...
     assert set(kinds) <= {"ok", "refused", "error"}
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(not CORPUS_FILES, reason="no corpus beside the checkout")
-def test_the_whole_corpus_parses_as_lark_parses_it() -> None:
-    kinds = [agree(read(p)) for p in CORPUS_FILES]
+def test_the_whole_corpus_parses_as_lark_parses_it(corpus: Path) -> None:
+    kinds = [agree(read(p)) for p in ppddl_files(corpus)]
     assert kinds.count("ok") > 780 and "refused" in kinds  # ... and some broken ones
 
 
