@@ -32,7 +32,7 @@ import re
 from collections.abc import Callable
 from typing import Any
 
-FORMAT = 1
+FORMAT = 2
 """Version of the tables' layout; a cached file of another is rebuilt."""
 
 END = "$END"
@@ -142,6 +142,8 @@ def _build(lark: Any) -> dict[str, Any]:
     return {
         "format": FORMAT,
         "terminals": [(t.name, t.pattern.to_regexp()) for t in order],
+        "strings": {t.name: (t.pattern.value, "i" in t.pattern.flags) for t in order
+                    if type(t.pattern).__name__ == "PatternStr"},
         "ignore": sorted(lark.lexer_conf.ignore),
         "lexers": lexers,
         "lexer_of": lexer_of,
@@ -218,6 +220,10 @@ class Tables:
         self.rank = {name: i for i, (name, _) in enumerate(terminals)}
         self.master = re.compile("|".join(f"(?P<{n}>{e})" for n, e in terminals))
         self.single: dict[str, re.Pattern[str]] = {}
+        # a string terminal: (its text, whether any case matches); ASCII text and ASCII
+        # spelling compare without an expression (re's IGNORECASE folds more than ASCII)
+        self.strings: dict[str, tuple[str, bool]] = {
+            name: (value, fold) for name, (value, fold) in data["strings"].items()}
         self.ignore = frozenset(data["ignore"])
         self.lexers = [_Lexer(tuple(o), u) for o, u in data["lexers"]]
         states = max(data["actions"]) + 1
@@ -240,6 +246,18 @@ class Tables:
         for name in lexer.order:
             if self.rank[name] <= rank:
                 continue
+            word = self.strings.get(name)
+            if word is not None:
+                value, fold = word
+                piece = text[pos:pos + len(value)]
+                if not fold:
+                    if piece == value:
+                        return piece, name
+                    continue
+                if piece.isascii() and value.isascii():
+                    if piece.lower() == value.lower():
+                        return piece, name
+                    continue
             expression = self.single.get(name)
             if expression is None:
                 expression = self.single[name] = re.compile(self.pattern[name])

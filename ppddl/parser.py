@@ -142,7 +142,7 @@ def _tables() -> lalr.Tables | None:
     grammar, this Lark and this Python, else taken from Lark's analysis (and cached);
     None where `lalr` cannot reproduce Lark's parser (then Lark parses)."""
     grammar = _grammar()
-    key = (grammar, _lark_stamp(), sys.version)
+    key = (lalr.FORMAT, grammar, _lark_stamp(), sys.version)
     folder = _cache_folder()
     path = os.path.join(folder, _tables_name(key)) if folder else None
     data = lalr.read(path, key) if path else None

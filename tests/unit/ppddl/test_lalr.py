@@ -205,7 +205,7 @@ def test_parse_gives_lark_s_message_where_lalr_refuses() -> None:
 def cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[Path]:
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
     parser._tables.cache_clear()
-    key = (parser._grammar(), parser._lark_stamp(), sys.version)
+    key = (lalr.FORMAT, parser._grammar(), parser._lark_stamp(), sys.version)
     yield tmp_path / "btsynth" / parser._tables_name(key)
     parser._tables.cache_clear()
 
@@ -213,9 +213,9 @@ def cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[Path]:
 def test_the_tables_are_cached_for_their_grammar_lark_and_python(cache: Path) -> None:
     assert parser._tables() is not None
     key, data = marshal.loads(cache.read_bytes())
-    assert key[0] == parser._grammar() and key[2] == sys.version
+    assert key[0] == lalr.FORMAT and key[1] == parser._grammar() and key[3] == sys.version
     assert lalr.read(str(cache), key) == data
-    assert lalr.read(str(cache), (key[0] + " ", *key[1:])) is None  # another grammar
+    assert lalr.read(str(cache), (key[0], key[1] + " ", *key[2:])) is None  # another grammar
 
 
 @pytest.mark.parametrize("stored", [b"", b"not marshal", marshal.dumps(("other key", {}))])
@@ -224,7 +224,7 @@ def test_a_stale_or_broken_cache_is_rebuilt(cache: Path, stored: bytes) -> None:
     cache.write_bytes(stored)
     assert parser._tables() is not None
     key, _ = marshal.loads(cache.read_bytes())
-    assert key[0] == parser._grammar()
+    assert key[1] == parser._grammar()
     assert agree(read(DOMAINS[0])) == "ok"
 
 
