@@ -23,7 +23,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import pytest
-from btcpp_harness import run_btcpp, run_engine
+from btcpp_harness import Late, run_btcpp, run_engine
 
 from bt_runtime.spec import DECORATORS, Element, Node, Tree, from_xml
 
@@ -165,12 +165,31 @@ def random_tree(rng: random.Random, forever: bool) -> tuple[Node, dict[str, list
     return body, scripts
 
 
+TIMERS = {"Timeout", "Delay", "Sleep"}
+PERIOD = 0.04
+"""s: BT.CPP's tick period on the wall clock for a tree with a timer (BT.CPP's own trees
+sleep 300 ms and more, past the last of 6 ticks, and so must neither side's timer fire)."""
+
+
 def compare(root: Node, scripts: dict[str, list[str]], ticks: int, exactly_once: bool,
             tree: Tree | None = None) -> str:
+    """The engine's run against BT.CPP's.  A tree with a timer is ticked in real time, as
+    `test_differential` does: ticked back to back, a stall of the machine longer than a
+    timer would let BT.CPP's fire (its timers run on the wall clock, the engine's on its
+    simulated one); a run with a late tick is repeated."""
+    trees = tree.trees if tree is not None else (("", root),)
+    period = PERIOD if any(n.tag in TIMERS for _, r in trees for n in r.walk()) else None
     ours = run_engine(root, {k: list(v) for k, v in scripts.items()}, ticks, exactly_once,
-                      boards=True, tree=tree)
-    theirs = run_btcpp(bt, root, {k: list(v) for k, v in scripts.items()}, ticks,
-                       exactly_once, boards=True, tree=tree)
+                      period, boards=True, tree=tree)
+    for _ in range(3):  # a loaded machine may be late; a real difference repeats
+        try:
+            theirs = run_btcpp(bt, root, {k: list(v) for k, v in scripts.items()}, ticks,
+                               exactly_once, period, boards=True, tree=tree)
+        except Late:
+            continue
+        break
+    else:
+        pytest.skip("every real-time run of BT.CPP was late: the machine is too loaded")
     assert ours == theirs
     return ours.ticks[-1][0]
 
