@@ -9,11 +9,13 @@ each rule's children reach the transformer.  `Tables` runs that: one regular exp
 all terminals, a token stream and a shift-reduce loop that call the transformer's methods
 exactly as Lark's inline transformer does, so the AST (spans included) is Lark's.
 
-It does only the succeeding parse: at anything Lark would raise for (an unexpected
-character or token, the end of the text too early) it raises `Refused`, and the caller
-parses with Lark, whose exception it translates into its message.  A callback's own error
-propagates as it does under Lark, at the same token.  `tests/unit/ppddl/test_lalr.py`
-compares both ways on the corpus and on broken files.
+Where Lark would raise (an unexpected character or token, the end of the text too early)
+it raises `Refused` with what Lark's exception says: the parser state, the token (as
+Lark's root lexer would read it where the state's lexer reads nothing), what the state
+expected and the value on top of the stack; `ppddl.parser` makes its message of either.
+A callback's own error propagates as under Lark, at the same token.  So Lark is imported
+only to build the tables.  `tests/unit/ppddl/test_lalr.py` compares both on the corpus and
+on broken files, ASTs and messages.
 
 How Lark's contextual lexer picks a token, reproduced here: in each parser state only the
 terminals the table accepts there are tried, in Lark's order (priority, longest possible
@@ -32,14 +34,26 @@ import re
 from collections.abc import Callable
 from typing import Any
 
-FORMAT = 2
+FORMAT = 3
 """Version of the tables' layout; a cached file of another is rebuilt."""
 
 END = "$END"
 
 
 class Refused(Exception):
-    """The text is not one this parser reads to the end: Lark parses it and says why."""
+    """Where and why the text is not one Lark parses, as Lark's exception would say it.
+
+    `kind` is "character" (no terminal of the grammar matches at `pos`: Lark's
+    `UnexpectedCharacters`), "token" (`token` is not one the parser state `state` takes:
+    `UnexpectedToken`, with `expected` the terminals Lark names) or "end" (the text ends
+    too early: `UnexpectedToken` of `$END`); `previous` is the value on top of the
+    parser's stack (a token or what a rule made), None at the start."""
+
+    def __init__(self, kind: str, pos: int, token: Token | None = None, state: int = -1,
+                 previous: object = None, expected: frozenset[str] = frozenset()) -> None:
+        super().__init__(kind, pos)
+        self.kind, self.pos, self.token, self.state = kind, pos, token, state
+        self.previous, self.expected = previous, expected
 
 
 class Token(str):
@@ -96,8 +110,10 @@ def _build(lark: Any) -> dict[str, Any]:
     lexers: list[tuple[tuple[str, ...], dict[str, list[tuple[str, str, bool]]]]] = []
     lexer_index: dict[int, int] = {}
     lexer_of: dict[int, int] = {}
-    for state in table.states:
-        basic = contextual.lexers[state]
+    # every state's lexer, and the root lexer Lark tries where a state's finds nothing
+    # (to name the token it did not expect), last
+    for state, basic in [*((s, contextual.lexers[s]) for s in table.states),
+                         (-1, contextual.root_lexer)]:
         if id(basic) not in lexer_index:
             accepted = tuple(t.name for t in basic.scanner.terminals)
             if [rank[n] for n in accepted] != sorted(rank[n] for n in accepted):
@@ -111,7 +127,9 @@ def _build(lark: Any) -> dict[str, Any]:
                                 for w in words.terminals]
             lexer_index[id(basic)] = len(lexers)
             lexers.append((accepted, unless))
-        lexer_of[state] = lexer_index[id(basic)]
+        if state >= 0:
+            lexer_of[state] = lexer_index[id(basic)]
+    root = lexer_index[id(contextual.root_lexer)]
     rules: list[Any] = []  # the rules the table reduces by, numbered as met
     number: dict[int, int] = {}
     actions: dict[int, dict[str, int]] = {}
@@ -147,6 +165,7 @@ def _build(lark: Any) -> dict[str, Any]:
         "ignore": sorted(lark.lexer_conf.ignore),
         "lexers": lexers,
         "lexer_of": lexer_of,
+        "root": root,
         "actions": actions,
         "rules": shapes,
         "start": table.start_states["start"],
@@ -190,12 +209,15 @@ Callback = Callable[[list[Any]], Any]
 class _Lexer:
     """One parser state's lexer: what it accepts, and its keywords."""
 
-    __slots__ = ("order", "accepts", "unless", "keywords")
+    __slots__ = ("order", "accepts", "allowed", "unless", "keywords")
 
     def __init__(self, order: tuple[str, ...],
-                 unless: dict[str, list[tuple[str, str, bool]]]) -> None:
+                 unless: dict[str, list[tuple[str, str, bool]]], ignore: frozenset[str]
+                 ) -> None:
         self.order = order
         self.accepts = frozenset(order)
+        # what Lark says it expected where nothing matches
+        self.allowed = (self.accepts - ignore) or frozenset({"<END-OF-FILE>"})
         self.unless = unless  # NAME → its keywords in Lark's order, the first that matches
         # the same for an ASCII match, by its lower-case spelling: [(keyword, the exact
         # spelling, or None for any case)]
@@ -225,7 +247,8 @@ class Tables:
         self.strings: dict[str, tuple[str, bool]] = {
             name: (value, fold) for name, (value, fold) in data["strings"].items()}
         self.ignore = frozenset(data["ignore"])
-        self.lexers = [_Lexer(tuple(o), u) for o, u in data["lexers"]]
+        self.lexers = [_Lexer(tuple(o), u, self.ignore) for o, u in data["lexers"]]
+        self.root = self.lexers[data["root"]]
         states = max(data["actions"]) + 1
         self.lexer_of = [self.lexers[0]] * states
         for state, index in data["lexer_of"].items():
@@ -237,11 +260,14 @@ class Tables:
         self.end: int = data["end"]
         if set(self.pattern) & set(dir(transformer)):
             raise ValueError("a transformer method named after a terminal is not reproduced")
-        self.rules = [(origin, size, _callback(transformer, origin, name, expand1, include))
+        self.rules = [(origin, size, _callback(transformer, origin, size, name, expand1,
+                                               include))
                       for origin, size, name, expand1, include in data["rules"]]
 
-    def _later(self, lexer: _Lexer, after: str, text: str, pos: int) -> tuple[str, str]:
-        """The first terminal of `lexer` after `after` in the order that matches at `pos`."""
+    def _later(self, lexer: _Lexer, after: str, text: str, pos: int
+               ) -> tuple[str, str] | None:
+        """The first terminal of `lexer` after `after` in the order that matches at `pos`
+        (its text and name), or None."""
         rank = self.rank[after]
         for name in lexer.order:
             if self.rank[name] <= rank:
@@ -264,7 +290,7 @@ class Tables:
             match = expression.match(text, pos)
             if match is not None:
                 return match.group(), name
-        raise Refused
+        return None
 
     def parse(self, text: str) -> Any:
         """What the transformer makes of `start`; `Refused` where Lark would raise."""
@@ -282,13 +308,17 @@ class Tables:
                 lexer = lexer_of[states[-1]]
                 match = master(text, pos)
                 if match is None:
-                    raise Refused
+                    raise Refused("character", pos, state=states[-1])
                 kind = match.lastgroup
                 assert kind is not None
                 if kind in lexer.accepts:
                     value = match.group()
                 else:
-                    value, kind = self._later(lexer, kind, text, pos)
+                    found = self._later(lexer, kind, text, pos)
+                    if found is None:
+                        raise self._unexpected(lexer, match, text, pos, line, line_start,
+                                               states[-1], values)
+                    value, kind = found
                 newlines = value.count("\n")
                 start, start_line, column = pos, line, pos - line_start + 1
                 pos += len(value)
@@ -298,14 +328,7 @@ class Tables:
                 if kind in ignore:
                     continue
                 if kind in lexer.unless:
-                    words = lexer.keywords.get(kind)
-                    if words is not None and value.isascii():
-                        for word, exact in words.get(value.lower(), ()):
-                            if exact is None or exact == value:
-                                kind = word
-                                break
-                    else:
-                        kind = self._keyword(lexer, kind, value)
+                    kind = self._keyword(lexer, kind, value)
                 token: Any = _token(kind, value, start, start_line, column, line,
                                     pos - line_start + 1, pos)
                 at_end = False
@@ -315,10 +338,12 @@ class Tables:
             while True:
                 code = row.get(kind)
                 if code is None:
-                    raise Refused
+                    raise Refused("end" if at_end else "token", pos, token, states[-1],
+                                  values[-1] if values else None,
+                                  frozenset(s for s in row if s.isupper()))
                 if code >= 0:
                     if at_end:
-                        raise Refused
+                        raise ValueError("the table shifts the end of the text")
                     states.append(code)
                     values.append(token)
                     break
@@ -338,7 +363,14 @@ class Tables:
                 row = actions[state]
 
     def _keyword(self, lexer: _Lexer, kind: str, value: str) -> str:
-        """The keyword that `value` spells in `lexer`, by Lark's own expressions."""
+        """The keyword of `lexer` that `value`, a match of terminal `kind`, spells (Lark's
+        first in its order that matches all of it), else `kind`."""
+        words = lexer.keywords.get(kind)
+        if words is not None and value.isascii():
+            for word, exact in words.get(value.lower(), ()):
+                if exact is None or exact == value:
+                    return word
+            return kind
         for word, _, _ in lexer.unless[kind]:
             expression = self.single.get(word)
             if expression is None:
@@ -347,17 +379,46 @@ class Tables:
                 return word
         return kind
 
+    def _unexpected(self, lexer: _Lexer, match: re.Match[str], text: str, pos: int,
+                    line: int, line_start: int, state: int, values: list[Any]) -> Refused:
+        """What Lark raises where no terminal of the state's lexer matches: the token its
+        root lexer (every terminal) finds there, as unexpected, else the character."""
+        kind = match.lastgroup
+        assert kind is not None
+        if kind in self.root.accepts:
+            found: tuple[str, str] | None = (match.group(), kind)
+        else:
+            found = self._later(self.root, kind, text, pos)
+        if found is None:
+            return Refused("character", pos, state=state)
+        value, kind = found
+        if kind in self.root.unless:
+            kind = self._keyword(self.root, kind, value)
+        end_line = line + value.count("\n")
+        end_start = pos + value.rindex("\n") + 1 if "\n" in value else line_start
+        token = _token(kind, value, pos, line, pos - line_start + 1, end_line,
+                       pos + len(value) - end_start + 1, pos + len(value))
+        return Refused("token", pos, token, state, values[-1] if values else None,
+                       lexer.allowed)
 
-def _callback(transformer: object, origin: str, name: str, expand1: bool,
+
+def _callback(transformer: object, origin: str, size: int, name: str, expand1: bool,
               include: list[tuple[int, bool]] | None) -> Callback:
     """What a reduction of one rule calls, as Lark's inline transformer composes it: its
     children filtered (keywords dropped, `_rule`s spliced in), a lone child of a `?rule`
     passed up, else the transformer's method.  A `_rule` without one gives its children
     (its parent splices them); another rule without one would be a Lark `Tree`, which this
-    parser does not make: it refuses."""
+    parser does not make: `ValueError` (then Lark parses)."""
     method: Callback | None = getattr(transformer, name, None)
     if method is None:
-        method = _children if origin.startswith("_") and not expand1 else _tree
+        if origin.startswith("_") and not expand1:
+            method = _children
+        elif not expand1 or (size if include is None else len(include)) != 1 or any(
+                splice for _, splice in include or ()):
+            raise ValueError(f"rule {origin} has no method and may have several children: "
+                             "Lark would make a Tree")
+        else:
+            method = _children  # never called: a lone child is passed up
     call = method
     if expand1:
         def call(children: list[Any], method: Callback = method) -> Any:
@@ -384,6 +445,3 @@ def _callback(transformer: object, origin: str, name: str, expand1: bool,
 def _children(children: list[Any]) -> list[Any]:
     return children
 
-
-def _tree(children: list[Any]) -> Any:
-    raise Refused

@@ -117,23 +117,43 @@ def _uniform(e: Effect) -> Effect:
 
 
 def _parse(text: str) -> tuple[Definition, ...]:
-    """The definitions of `text` by `lalr`'s tables where it reads the text, else by Lark,
-    whose exception becomes a `PPDDLError` (both call the same transformer)."""
+    """The definitions of `text`, by `lalr`'s tables, else (where it cannot reproduce
+    Lark's parser) by Lark; either's refusal becomes a `PPDDLError` (both call the same
+    transformer, and say the same of a text neither reads)."""
+    try:
+        return _run(text)  # type: ignore[no-any-return]
+    except lalr.Refused as refusal:
+        raise _translate(refusal, text) from None
+
+
+def _run(text: str) -> Any:
+    """What the transformer makes of `text`; `lalr.Refused` where it is not PPDDL."""
     tables = _tables()
     if tables is not None:
-        try:
-            return tables.parse(text)  # type: ignore[no-any-return]
-        except lalr.Refused:
-            _TRANSFORMER.empty()
+        return tables.parse(text)
     from lark.exceptions import UnexpectedInput, VisitError
     try:
-        return _parser().parse(text)  # type: ignore[return-value]
+        return _parser().parse(text)
     except UnexpectedInput as error:
-        raise _translate(error, text) from None
+        raise _refusal(error) from None
     except VisitError as error:  # defensive: the inline transformer does not wrap
         if isinstance(error.orig_exc, PPDDLError):
             raise error.orig_exc from None
         raise
+
+
+def _refusal(error: UnexpectedInput) -> lalr.Refused:
+    """Lark's exception as `lalr` says it."""
+    from lark.exceptions import UnexpectedCharacters, UnexpectedToken
+    if isinstance(error, UnexpectedCharacters):
+        return lalr.Refused("character", error.pos_in_stream or 0,
+                            state=getattr(error.state, "position", -1))
+    if not isinstance(error, UnexpectedToken) or error.token.type == "$END":
+        return lalr.Refused("end", 0)
+    stack = error.state.value_stack
+    return lalr.Refused("token", error.token.start_pos or 0, error.token,
+                        error.state.position, stack[-1] if stack else None,
+                        frozenset(error.expected))
 
 
 @cache
@@ -836,48 +856,44 @@ _EXAMPLES: dict[str, tuple[bool, list[str]]] = {
 
 @cache
 def _mistakes() -> dict[tuple[int, str], tuple[str, bool]]:
-    from lark.exceptions import UnexpectedToken
-
     table: dict[tuple[int, str], tuple[str, bool]] = {}
     for label, (at_previous, examples) in _EXAMPLES.items():
         for example in examples:
             try:
-                _parser().parse(example)
-            except UnexpectedToken as error:
-                table.setdefault((error.state.position, error.token.type), (label, at_previous))
+                _run(example)
+            except lalr.Refused as refusal:
+                if refusal.kind == "token" and refusal.token is not None:
+                    table.setdefault((refusal.state, refusal.token.type), (label, at_previous))
+            finally:
+                _TRANSFORMER.empty()
     return table
 
 
-def _translate(error: UnexpectedInput, text: str) -> PPDDLError:
-    """Turn a Lark exception into a located `PPDDLError` with a readable message."""
-    from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedToken
-
-    if isinstance(error, UnexpectedCharacters):
-        offset = error.pos_in_stream or 0
+def _translate(refusal: lalr.Refused, text: str) -> PPDDLError:
+    """Turn a refusal of the parser into a located `PPDDLError` with a readable message."""
+    if refusal.kind == "character":
+        offset = refusal.pos
         char = text[offset] if offset < len(text) else ""
         return PPDDLError(f"unexpected character {char!r}", _offset_span(text, offset))
-    if isinstance(error, UnexpectedEOF) or (
-            isinstance(error, UnexpectedToken) and error.token.type == "$END"):
+    if refusal.kind == "end" or refusal.token is None:
         unclosed = _unclosed(text)
         if unclosed is not None:
             return PPDDLError("this '(' is never closed", unclosed)
         end = max(0, len(text.rstrip()) - 1)
         return PPDDLError("unexpected end of file", _offset_span(text, end))
-    assert isinstance(error, UnexpectedToken)
-    token = error.token
+    token = refusal.token
     span = _span(token)
     if token.type == "RP" and _unmatched_close(text, token.start_pos):
         return PPDDLError("this ')' closes nothing (one ')' too many)", span)
-    mistake = _mistakes().get((error.state.position, token.type))
+    mistake = _mistakes().get((refusal.state, token.type))
     if mistake is not None:
         label, at_previous = mistake
-        previous = error.state.value_stack[-1] if error.state.value_stack else None
-        if at_previous and isinstance(previous, str):  # a token
-            span = _span(previous)
+        if at_previous and isinstance(refusal.previous, str):  # a token
+            span = _span(refusal.previous)
         return PPDDLError(label, span)
-    expected = sorted({_describe(t) for t in error.expected if t not in _HIDDEN})
+    expected = sorted({_describe(t) for t in refusal.expected if t not in _HIDDEN})
     message = f"unexpected {_show(token)}; expected {_join(expected)}"
-    suggestion = _suggest(str(token), [_describe(t) for t in error.expected
+    suggestion = _suggest(str(token), [_describe(t) for t in refusal.expected
                                        if t not in _HIDDEN])
     if suggestion:
         message += f" (did you mean '{suggestion}'?)"

@@ -31,16 +31,28 @@ ROOT = Path(__file__).resolve().parents[3]
 DOMAINS = sorted((ROOT / "domains").glob("*.ppddl"))
 
 
-def outcome(run: Any, text: str) -> tuple[Any, ...]:
-    """("ok", value), ("refused",), ("unexpected",) for a Lark `UnexpectedInput`, or
-    ("error", type, message) for any other exception."""
+def outcome(text: str, lark: bool) -> tuple[Any, ...]:
+    """("ok", value), ("refused", what the refusal says, its message), or ("error", type,
+    message) for a callback's own error; by `lalr`'s tables or by Lark."""
     from lark.exceptions import UnexpectedInput
     try:
-        return ("ok", run(text))
-    except lalr.Refused:
-        return ("refused",)
-    except UnexpectedInput:
-        return ("unexpected",)
+        if lark:
+            try:
+                return ("ok", parser._parser().parse(text))
+            except UnexpectedInput as error:
+                raise parser._refusal(error) from None
+        tables = parser._tables()
+        assert tables is not None, "lalr cannot read this Lark's tables"
+        return ("ok", tables.parse(text))
+    except lalr.Refused as refusal:
+        token = refusal.token  # (at the end, only the end: Lark's own state is the same)
+        said = ("end",) if refusal.kind == "end" else (
+                refusal.kind, refusal.state, sorted(refusal.expected),
+                None if token is None else (token.type, str(token), token.start_pos,
+                                            token.line, token.column, token.end_line,
+                                            token.end_column, token.end_pos))
+        parser._TRANSFORMER.empty()
+        return ("refused", said, str(parser._translate(refusal, text)))
     except Exception as error:  # noqa: BLE001 - the comparison is the test
         return ("error", type(error).__name__, str(error))
     finally:
@@ -48,9 +60,7 @@ def outcome(run: Any, text: str) -> tuple[Any, ...]:
 
 
 def both(text: str) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
-    tables = parser._tables()
-    assert tables is not None, "lalr cannot read this Lark's tables"
-    return outcome(tables.parse, text), outcome(parser._parser().parse, text)
+    return outcome(text, lark=False), outcome(text, lark=True)
 
 
 def same(a: Any, b: Any, where: str = "") -> None:
@@ -69,13 +79,10 @@ def same(a: Any, b: Any, where: str = "") -> None:
 
 
 def agree(text: str) -> str:
-    """Assert `lalr` and Lark agree on `text`; say how ("ok", "refused", "error")."""
+    """Assert `lalr` and Lark agree on `text`, its AST or what they refuse and why; say
+    how ("ok", "refused", "error")."""
     ours, lark = both(text)
-    if ours[0] == "refused":
-        assert lark[0] == "unexpected", f"lalr refused what Lark gives {lark[:2]!r}"
-        return "refused"
-    assert lark[0] != "unexpected", f"lalr gives {ours[:2]!r} where Lark fails"
-    assert ours[0] == lark[0]
+    assert ours[0] == lark[0], f"lalr: {ours[:2]!r}, Lark: {lark[:2]!r}"
     if ours[0] == "ok":
         same(ours[1], lark[1])
     else:
@@ -188,14 +195,35 @@ def test_broken_models_are_refused_exactly_where_lark_fails() -> None:
     assert "error" in kinds  # a callback's own error (a '-' with no names, …) also agrees
 
 
-def test_parse_gives_lark_s_message_where_lalr_refuses() -> None:
+def test_a_refusal_says_what_lark_s_exception_says() -> None:
     tables = parser._tables()
     assert tables is not None
-    with pytest.raises(lalr.Refused):
-        tables.parse("(define (domain d) (:action :parameters ()))")
+    text = "(define (domain d) (:action :parameters ()))"
+    with pytest.raises(lalr.Refused) as caught:
+        tables.parse(text)
     parser._TRANSFORMER.empty()
+    refusal = caught.value
+    assert refusal.kind == "token" and refusal.token is not None
+    assert refusal.token.type == "PARAMETERS" and refusal.token.start_pos == 28
+    assert isinstance(refusal.previous, str) and refusal.previous.type == "_ACTION"
+    assert refusal.expected == frozenset({"NAME"})
     with pytest.raises(PPDDLError, match="1:29: error: an action needs a name"):
-        parse("(define (domain d) (:action :parameters ()))", "x.ppddl")
+        parse(text, "x.ppddl")
+
+
+def test_an_error_does_not_import_lark(tmp_path: Path) -> None:
+    code = ("import sys\n"
+            "from ppddl.parser import parse\n"
+            "try:\n"
+            "    parse('(define (domain d) (:action a :effect ((p))))')\n"
+            "except Exception as error:\n"
+            "    print(str(error).splitlines()[0], 'lark' in sys.modules)\n")
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    for _ in range(2):  # the first run builds the cache, from Lark
+        done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env,
+                              capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == ("<string>:1:39: error: a list of effects needs 'and': "
+                                   "write (and (…) (…)) False")
 
 
 # ---------------------------------------------------------------- the cache
@@ -277,10 +305,10 @@ def test_two_installs_keep_a_file_each(cache: Path, monkeypatch: pytest.MonkeyPa
 def test_a_long_list_grows_in_place() -> None:
     """`thing*` is a left-recursive `_rule`; each reduction must add its item to the list
     so far, not copy it (a 50 MB file's `:init` took quadratic time when it was copied)."""
-    grow = lalr._callback(object(), "__init_star_0", "__init_star_0", False,
+    grow = lalr._callback(object(), "__init_star_0", 2, "__init_star_0", False,
                           [(0, True), (1, False)])
     items: list[Any] = ["a"]
     assert grow([items, "b"]) is items and items == ["a", "b"]
     # a rule that starts with a token starts a list of its own
-    fresh = lalr._callback(object(), "__x", "__x", False, [(0, False), (1, True)])
+    fresh = lalr._callback(object(), "__x", 2, "__x", False, [(0, False), (1, True)])
     assert fresh(["a", items]) == ["a", "a", "b"] and items == ["a", "b"]
