@@ -48,7 +48,7 @@ def main() -> None:
         folder = Path(name)
         _, _, baseline = measure([str(ROOT / ".venv" / "bin" / "python"), "-c",
                                   "import cli, ppddl.parser, ppddl.check, ppddl.resolve; "
-                                  "ppddl.parser._parser()"], folder)
+                                  "ppddl.parser._tables()"], folder)
         for size in [float(s) for s in args.sizes.split(",")]:
             path = folder / f"generated-{size:g}MB.ppddl"
             path.write_text(generate(int(size * 1_000_000), 1), encoding="utf-8")

@@ -2,10 +2,11 @@
 
 The grammar (`grammar.lark`) is LALR(1); the transformer runs inside the parser, so no
 parse tree is built.  Lark analyses the grammar; `ppddl.lalr` runs its tables (cached in
-the user's cache folder) without importing Lark, and where it refuses a text Lark parses
-it, so that every error is Lark's.  Every error is a `PPDDLError` with a location: Lark's
-exceptions are translated here, with the common mistakes named (`match_examples`) and an
-unclosed `(` reported where it was opened rather than at the end of the file.
+the user's cache folder) without importing Lark, and refuses a text as Lark's exception
+would (the parser's state, the token, what was expected).  Every error is a `PPDDLError`
+with a location: refusals are translated here, with the common mistakes named (examples
+that fail in the same state on the same token, as Lark's `match_examples`) and an unclosed
+`(` reported where it was opened rather than at the end of the file.
 
 Numbers are read exactly, and one that a float cannot hold (the later stages compute with
 floats) is an error where it is written.  `Dialect(oneof="uniform")` reads FOND's `oneof`
