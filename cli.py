@@ -19,7 +19,8 @@ import warnings
 from collections.abc import Sequence
 from typing import Any
 
-from btsynth.cli.files import OUTPUTS, check_outputs
+from btsynth.cli.arguments import size_mb
+from btsynth.cli.files import MAX_FILE_MB, OUTPUTS, check_outputs, limit_reading
 from btsynth.errors import BtsynthError
 from btsynth.precision import JSONInputError, NonFiniteError
 
@@ -65,6 +66,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         check_outputs(args)
+        limit_reading(args)
         status: int = args.run(args)
         return status
     except BtsynthError as error:
@@ -82,7 +84,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _with_force(parser: argparse.ArgumentParser) -> None:
-    """Every command that writes a file takes --force (replace a read-only output)."""
+    """Every command that writes a file takes --force (replace a read-only output), and
+    every command --max-file-size (the largest file it reads)."""
     subcommands = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
     for action in subcommands:
         for sub in dict.fromkeys(action.choices.values()):
@@ -91,6 +94,10 @@ def _with_force(parser: argparse.ArgumentParser) -> None:
     if not subcommands and dests & set(OUTPUTS) and "force" not in dests:
         parser.add_argument("--force", action="store_true",
                             help="replace an output file even when it is read-only")
+    if not subcommands and "max_file_size" not in dests:
+        parser.add_argument("--max-file-size", type=size_mb, default=None, metavar="MB",
+                            help=f"read files up to MB megabytes (default {MAX_FILE_MB:g}; "
+                                 "0: any size)")
 
 
 class _Formatter(argparse.HelpFormatter):

@@ -120,7 +120,8 @@ def dialect_arguments(parser: argparse.ArgumentParser) -> argparse._ArgumentGrou
     group.add_argument("--oneof", choices=("uniform",),
                        help="read FOND's oneof as a uniform probabilistic (default: refused)")
     group.add_argument("--max-file-size", type=size_mb, default=None, metavar="MB",
-                       help="read PPDDL files up to MB megabytes (default 16; 0: any size)")
+                       help="read files (PPDDL, trees, logs, …) up to MB megabytes "
+                            "(default 16; 0: any size)")
     return group
 
 

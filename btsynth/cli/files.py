@@ -52,11 +52,29 @@ class Files:
             return []
 
 
+_LIMIT_MB: list[float | None] = [MAX_FILE_MB]
+"""The largest file `read_text` reads in this run (None: any): `--max-file-size`."""
+
+
+def limit_reading(args: argparse.Namespace) -> None:
+    """Take the run's `--max-file-size` (0: no limit) for every file it reads."""
+    limit = getattr(args, "max_file_size", None)
+    _LIMIT_MB[0] = MAX_FILE_MB if limit is None else (limit or None)
+
+
 def read_text(path: Path) -> str:
+    """A file btsynth reads besides PPDDL (a tree, labels, a world, sessions, logs, …),
+    decoded; larger than the run's limit, refused before it is read into memory (a pipe
+    too: it is read up to one byte past the limit)."""
+    limit = _LIMIT_MB[0]
     try:
-        data = path.read_bytes()
+        with open(path, "rb") as source:
+            data = source.read() if limit is None else source.read(int(limit * 1e6) + 1)
     except OSError as error:
         raise BtsynthError(f"{path}: cannot read: {error.strerror}") from None
+    if limit is not None and len(data) > limit * 1e6:
+        raise BtsynthError(f"{path}: the file is over the limit of {limit:g} MB; "
+                           "--max-file-size MB raises the limit, --max-file-size 0 lifts it")
     from ppddl.text import decode
     return decode(data)
 

@@ -511,3 +511,73 @@ def test_a_study_killed_between_its_writes_leaves_the_old_folder_or_the_new(
         raise AssertionError("the writer never finished")
     assert at > 5 and not outcomes[0] and outcomes[-1], outcomes  # killed early: the old
     assert sorted(p.name for p in tmp_path.iterdir()) == ["reference", "study"]  # cleaned
+
+
+# ---------------------------------------------------------------- file sizes
+
+
+@pytest.mark.parametrize("args", [
+    ["render", "{tree}", "-o", "out.svg"],
+    ["convert", "{tree}", "out.xml"],
+    ["diff", "{tree}", "{tree}"],
+    ["render", str(GOBOT_TREE), "--labels", "{labels}", "-o", "out.svg"],
+    ["simulate", "gobot", "{tree}", "--duration", "1", "--world", "{world}"],
+])
+def test_every_file_read_has_the_size_limit(args: list[str], tmp_path: Path,
+                                             capsys: pytest.CaptureFixture[str]) -> None:
+    """A tree, labels or world over `--max-file-size` is refused before it is read, with
+    its path and the option; 0 lifts the limit (PPDDL files have had one since issue 24)."""
+    files = {"tree": write(tmp_path, "t.xml", GOBOT_TREE.read_text() + " " * 2000),
+             "labels": write(tmp_path, "l.json", "{}" + " " * 2000),
+             "world": write(tmp_path, "w.toml", "# a comment\n" + " " * 2000)}
+    filled = [a.format(**{k: str(v) for k, v in files.items()}) for a in args]
+    given = [str(p) for k, p in files.items() if "{" + k + "}" in " ".join(args)]
+    said = run(tmp_path, capsys, [*filled, "--max-file-size", "0.002"], 1,
+               ": the file is over the limit of 0.002 MB; --max-file-size MB raises")
+    assert said.split(": the file")[0] in given  # the first of them it reads, named
+    if args[0] != "diff":  # (a tree's diff with itself exits 0 too, but prints)
+        run(tmp_path, capsys, [*filled, "--max-file-size", "0"], 0, "",
+            outputs=("out.svg", "out.xml"))
+
+
+def test_a_pipe_is_read_only_up_to_the_limit(tmp_path: Path,
+                                             capsys: pytest.CaptureFixture[str]) -> None:
+    import threading
+    fifo = tmp_path / "tree.xml"
+    os.mkfifo(fifo)
+    written: list[int] = []
+
+    def feed() -> None:
+        try:
+            with open(fifo, "w", encoding="utf-8") as pipe:
+                for _ in range(1000):  # 1 MB, more than the reader takes
+                    pipe.write(" " * 1000)
+                    written.append(1)
+        except BrokenPipeError:  # the reader stopped
+            pass
+
+    writer = threading.Thread(target=feed, daemon=True)
+    writer.start()
+    try:
+        run(tmp_path, capsys, ["render", str(fifo), "-o", "out.svg", "--max-file-size",
+                               "0.01"], 1, "the file is over the limit of 0.01 MB")
+    finally:
+        writer.join(timeout=10)
+    assert len(written) < 1000  # the reader stopped, the writer's pipe broke
+
+
+def test_every_command_takes_max_file_size() -> None:
+    parser = cli.argument_parser()
+
+    def leaves(p: object) -> list[object]:
+        import argparse
+        subs = [a for a in p._actions if isinstance(a, argparse._SubParsersAction)]  # type: ignore[attr-defined]
+        if not subs:
+            return [p]
+        return [leaf for s in subs for q in dict.fromkeys(s.choices.values())
+                for leaf in leaves(q)]
+
+    found = leaves(parser)
+    assert len(found) >= 15
+    for leaf in found:
+        assert "max_file_size" in {a.dest for a in leaf._actions}, leaf.prog  # type: ignore[attr-defined]
