@@ -20,7 +20,8 @@ from collections.abc import Sequence
 from typing import Any
 
 from btsynth.cli.arguments import size_mb
-from btsynth.cli.files import MAX_FILE_MB, OUTPUTS, check_outputs, limit_reading
+from btsynth.cli.files import (MAX_FILE_MB, OUTPUTS, check_outputs, data_on_stdout,
+                                limit_reading)
 from btsynth.errors import BtsynthError
 from btsynth.precision import JSONInputError, NonFiniteError
 
@@ -67,7 +68,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         check_outputs(args)
         limit_reading(args)
-        status: int = args.run(args)
+        with data_on_stdout(args):
+            status: int = args.run(args)
         return status
     except BtsynthError as error:
         print(error, file=sys.stderr)

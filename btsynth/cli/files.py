@@ -10,7 +10,7 @@ import stat
 import sys
 from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import IO, TYPE_CHECKING
+from typing import IO, TYPE_CHECKING, TextIO
 
 from btsynth.errors import BtsynthError
 from btsynth.precision import json_text
@@ -24,6 +24,11 @@ MAX_FILE_MB = 16.0
 25 times the file's size in memory per MB (bench/RESULTS.md)."""
 
 
+READ: set[str] = set()
+"""The real paths of every file this run has read (a study's folder must not hold one:
+`btsynth.cli.studies.write_study` replaces the folder as a whole)."""
+
+
 class Files:
     """The file system, as `ppddl.resolve` asks for it; a file larger than `max_mb`
     megabytes (None: any size) cannot be read, with a message that says how to read it."""
@@ -32,13 +37,24 @@ class Files:
         self.max_mb = max_mb
 
     def read(self, path: str) -> bytes:
+        """The file's bytes; over the limit, refused before it is read (by its size), or
+        as soon as one byte past the limit is read (a device or a pipe, which has none)."""
         size = os.stat(path).st_size
         if self.max_mb is not None and size > self.max_mb * 1_000_000:
-            raise OSError(errno.EFBIG, f"the file is {size / 1e6:,.1f} MB, over the limit of "
-                          f"{self.max_mb:g} MB (reading takes about 4 s and 25 times the "
-                          "size in memory per MB); --max-file-size MB raises the limit, "
-                          "--max-file-size 0 lifts it")
-        return Path(path).read_bytes()
+            raise self._over(f"the file is {size / 1e6:,.1f} MB, over")
+        READ.add(os.path.realpath(path))
+        with open(path, "rb") as source:
+            if self.max_mb is None:
+                return source.read()
+            data = source.read(int(self.max_mb * 1_000_000) + 1)
+        if len(data) > self.max_mb * 1_000_000:
+            raise self._over("the file (not a regular file: a device, a pipe?) is over")
+        return data
+
+    def _over(self, what: str) -> OSError:
+        return OSError(errno.EFBIG, f"{what} the limit of {self.max_mb:g} MB (reading "
+                       "takes about 4 s and 25 times the size in memory per MB); "
+                       "--max-file-size MB raises the limit, --max-file-size 0 lifts it")
 
     def identity(self, path: str) -> str:
         return os.path.realpath(path)  # a symlink loop is then an OSError of `read`
@@ -68,6 +84,7 @@ def read_text(path: Path) -> str:
     too: it is read up to one byte past the limit)."""
     limit = _LIMIT_MB[0]
     try:
+        READ.add(os.path.realpath(path))
         with open(path, "rb") as source:
             data = source.read() if limit is None else source.read(int(limit * 1e6) + 1)
     except OSError as error:
@@ -161,6 +178,11 @@ _WRITTEN: set[str] = set()
 """The real paths of the files this run writes (set by `check_outputs`): an input named
 in another input, as an `<include>` is, must not be one of them either."""
 
+DATA: list[TextIO | None] = [None]
+"""Where an output named `-` goes: standard output, while what the command prints besides
+goes to standard error (`data_on_stdout`), so that `btsynth compile M -o - > tree.xml`
+writes the tree alone."""
+
 OUTPUTS = ("output", "report", "json", "svg", "export")
 """The options (by dest) that name a file a command writes; every other path is an input."""
 STDOUT = Path("-")
@@ -169,13 +191,23 @@ STDOUT = Path("-")
 def check_outputs(args: argparse.Namespace) -> None:
     """The one output rule, before any work: an output is a regular file (or `-`, stdout)
     in a folder one can write to; never an input of the run, not even through a symlink;
-    a read-only one only with --force."""
+    a read-only one only with --force; no two outputs on one file."""
+    try:
+        _check_outputs(args)
+    except OSError as error:  # a name too long, a folder one cannot enter, …
+        raise BtsynthError(f"{error.filename or '?'}: cannot use this path: "
+                           f"{error.strerror or error}") from None
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
     outputs: list[Path] = []
     inputs: list[Path] = []
     for dest, value in vars(args).items():
         paths = value if isinstance(value, list) else [value]
         paths = [p for p in paths if isinstance(p, Path)]
         (outputs if dest in OUTPUTS else inputs).extend(paths)
+    if sum(out == STDOUT for out in outputs) > 1:
+        raise BtsynthError("-: only one output can go to standard output")
     _WRITTEN.clear()
     _WRITTEN.update(os.path.realpath(out) for out in outputs if out != STDOUT)
     read = {}
@@ -183,9 +215,14 @@ def check_outputs(args: argparse.Namespace) -> None:
         if p != STDOUT and p.exists():
             read[os.path.realpath(p)] = p
     force = bool(getattr(args, "force", False))
+    written: dict[str, Path] = {}
     for out in outputs:
         if out == STDOUT:
             continue
+        earlier = written.setdefault(os.path.realpath(out), out)
+        if earlier is not out:
+            raise BtsynthError(f"{out}: is also the output {earlier}: give each output its "
+                               "own file")
         if out.is_symlink() or out.exists():
             if os.path.realpath(out) in read or any(
                     os.path.samefile(out, i) for i in read.values() if out.exists()):
@@ -207,12 +244,28 @@ def check_outputs(args: argparse.Namespace) -> None:
             raise BtsynthError(f"{out}: cannot write: the folder {parent} is not writable")
 
 
+@contextlib.contextmanager
+def data_on_stdout(args: argparse.Namespace) -> Iterator[None]:
+    """While a command runs whose output is `-`: that output to standard output, everything
+    it prints to standard error."""
+    if not any(value == STDOUT for dest, value in vars(args).items() if dest in OUTPUTS):
+        yield
+        return
+    DATA[0] = sys.stdout
+    try:
+        with contextlib.redirect_stdout(sys.stderr):
+            yield
+    finally:
+        DATA[0] = None
+
+
 def write_bytes(path: Path, data: bytes) -> None:
     """Write to a temporary file beside `path`, then rename: never a half-written file,
     and no temporary left behind (`-` writes to stdout)."""
     if path == STDOUT:
-        sys.stdout.buffer.write(data)
-        sys.stdout.flush()
+        stdout = DATA[0] or sys.stdout
+        stdout.buffer.write(data)
+        stdout.flush()
         return
     path = Path(os.path.realpath(path))
     temporary: Path | None = None
@@ -261,7 +314,7 @@ def json_list(path: Path, key: str) -> Iterator[Callable[[object], None]]:
     temporary file beside `path`, renamed into place at the end, removed on any failure
     (an interruption included; `-` writes to stdout)."""
     if path == STDOUT:
-        handle: IO[str] = sys.stdout
+        handle: IO[str] = DATA[0] or sys.stdout
         temporary: Path | None = None
     else:
         target = Path(os.path.realpath(path))

@@ -167,8 +167,10 @@ def test_readme_example(command: str, shown: list[str], monkeypatch: pytest.Monk
                         capsys: pytest.CaptureFixture[str]) -> None:
     monkeypatch.chdir(ROOT)
     cli.main(command.split()[1:])
-    captured = capsys.readouterr()  # what a terminal shows: check's findings, then its tally
-    shown_text = captured.out if command.split()[1] != "check" else captured.err + captured.out
+    captured = capsys.readouterr()  # what a terminal shows: check's findings, then its tally;
+    words = command.split()  # with an output to stdout (-), the summary (stderr), then it
+    both = words[1] == "check" or "-" in words
+    shown_text = captured.err + captured.out if both else captured.out
     actual = shown_text.rstrip("\n").split("\n")
     pattern = "\n".join(".*?" if line.strip() == "..." else re.escape(line) for line in shown)
     assert re.fullmatch(pattern, "\n".join(actual), re.DOTALL), "\n".join(actual)

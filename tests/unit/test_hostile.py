@@ -581,3 +581,114 @@ def test_every_command_takes_max_file_size() -> None:
     assert len(found) >= 15
     for leaf in found:
         assert "max_file_size" in {a.dest for a in leaf._actions}, leaf.prog  # type: ignore[attr-defined]
+
+
+# ---------------------------------------------------------------- outputs and their inputs
+
+
+def test_a_ppddl_device_is_read_only_up_to_the_limit(tmp_path: Path,
+                                                      capsys: pytest.CaptureFixture[str]) -> None:
+    """/dev/zero has no size to check first: the model reader stops one byte past the
+    limit instead of reading until memory runs out."""
+    run(tmp_path, capsys, ["check", "/dev/zero", "--max-file-size", "0.01"], 1,
+        "/dev/zero: error: cannot read: the file (not a regular file: a device, a pipe?) is "
+        "over the limit of 0.01 MB")
+
+
+def test_two_outputs_on_one_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    write(tmp_path, "u.ppddl", unary(2))
+    os.symlink("a.xml", tmp_path / "b.json")
+    for report in ("a.xml", "b.json"):
+        run(tmp_path, capsys, ["compile", "u.ppddl", "-o", "a.xml", "--report", report], 1,
+            "is also the output a.xml: give each output its own file")
+    run(tmp_path, capsys, ["compile", "u.ppddl", "-o", "-", "--report", "-"], 1,
+        "-: only one output can go to standard output")
+    run(tmp_path, capsys, ["compile", "u.ppddl", "-o", "a.xml", "--report", "r.json"], 0,
+        "", outputs=("a.xml", "r.json"))
+
+
+def test_a_name_too_long_is_an_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    write(tmp_path, "u.ppddl", unary(2))
+    long = "a" * 300
+    run(tmp_path, capsys, ["compile", "u.ppddl", "-o", f"{long}.xml"], 1,
+        f"{long}.xml: cannot use this path: File name too long")
+    run(tmp_path, capsys, ["check", f"{long}.ppddl"], 1, "File name too long")
+    run(tmp_path, capsys, ["study", "gobot", "--out", long], 1, "File name too long")
+
+
+def test_an_output_to_stdout_is_alone_there(tmp_path: Path,
+                                             capsys: pytest.CaptureFixture[str]) -> None:
+    """`-o -` puts the tree alone on stdout (the summary goes to stderr): a redirect gives
+    the file `-o FILE` writes, byte for byte."""
+    write(tmp_path, "u.ppddl", unary(2))
+    run(tmp_path, capsys, ["compile", "u.ppddl", "-o", "t.xml"], 0, "", outputs=("t.xml",))
+    old = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        said = []
+        for args in (["compile", "u.ppddl", "-o", "-"], ["solve", "u.ppddl", "--json", "-"]):
+            assert cli.main(args) == 0
+            said.append(capsys.readouterr())
+    finally:
+        os.chdir(old)
+    assert said[0].out == (tmp_path / "t.xml").read_text(encoding="utf-8")
+    assert "tree: " in said[0].err
+    assert read_json(said[1].out) and "value" in said[1].err.lower()
+
+
+def test_a_study_never_replaces_a_folder_that_holds_its_input(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A study replaces its folder whole, so a folder holding the model or the tree it
+    reads is refused before any work, `--force` or not, and is left as it was."""
+    victim = tmp_path / "victim"
+    victim.mkdir()
+    (victim / "model.ppddl").write_bytes(GOBOT.read_bytes())
+    (victim / "tree.xml").write_bytes(GOBOT_TREE.read_bytes())
+    (victim / "notes.txt").write_text("mine\n", encoding="utf-8")
+    base = ["study", "gobot", "--participants", "2", "--phase-minutes", "0.2"]
+    for extra in (["--domain", "victim/model.ppddl"], ["--tree", "mine=victim/tree.xml"],
+                  ["--tree", "mine=victim/tree.xml", "--force"]):
+        run(tmp_path, capsys, [*base, "--out", "victim", *extra], 1,
+            "which this study reads; a study replaces its folder as a whole")
+    run(tmp_path, capsys, [*base, "--out", ".", "--force", "--domain", "victim/model.ppddl"],
+        1, "victim/model.ppddl, which this study reads")
+
+
+def test_a_study_never_replaces_a_folder_that_holds_a_world_it_imported(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str],
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """A tree named inside `--condition` and a world's module are read during the study:
+    the folder is checked against them again before it is replaced."""
+    import sys
+    monkeypatch.delitem(sys.modules, "world", raising=False)  # this test's own world.py
+    monkeypatch.setattr(sys, "path", list(sys.path))
+    example = ROOT / "docs" / "examples" / "turn_taking"
+    work = tmp_path / "tt"
+    work.mkdir()
+    for path in example.iterdir():
+        if path.is_file():
+            (work / path.name).write_bytes(path.read_bytes())
+    args = ["study", "within", "world:TurnTaking", "--phase-seconds", "5", "--control",
+            "idle", "--participants", "2"]
+    before = snapshot(work)
+    old = os.getcwd()
+    os.chdir(work)
+    try:
+        for condition in ("hw=hand_written.xml", "hw=../tt/hand_written.xml"):
+            for force in ([], ["--force"]):
+                assert cli.main([*args, "--condition", condition, "--out", ".", *force]) == 1
+                assert "hand_written.xml, which this study reads" in capsys.readouterr().err
+        (tmp_path / "hw.xml").write_bytes((work / "hand_written.xml").read_bytes())
+        assert cli.main([*args, "--condition", "hw=../hw.xml", "--out", ".", "--force"]) == 1
+        assert "world.py, which this study reads" in capsys.readouterr().err  # at the end
+        assert snapshot(work) == before
+        assert cli.main([*args, "--condition", "hw=hand_written.xml", "--out", "r"]) == 0
+        capsys.readouterr()
+        (work / "r" / "hw.xml").write_bytes((work / "hand_written.xml").read_bytes())
+        kept = snapshot(work / "r")
+        assert cli.main([*args, "--condition", "hw=r/hw.xml", "--out", "r"]) == 1
+        assert "r/hw.xml, which this study reads" in capsys.readouterr().err
+        assert snapshot(work / "r") == kept
+    finally:
+        os.chdir(old)
+        sys.modules.pop("world", None)

@@ -71,8 +71,42 @@ def study_tree(args: argparse.Namespace, tree: Path | None, labels: Path | None,
     return compiled(args, domain), f"compiled from {shown(domain)}"
 
 
-def check_out(out: Path, force: bool = False) -> None:
-    """Refuse, before any work, an `--out` the study could not write or must not replace."""
+def check_out(args: argparse.Namespace) -> None:
+    """Refuse, before any work, an `--out` the study could not write or must not replace:
+    one that holds an input of the run (the folder is replaced as a whole, `--force` or
+    not)."""
+    out: Path = args.out
+    force = bool(args.force)
+    named: list[Path] = []  # the inputs: paths, and the FILE of a NAME=FILE
+    for dest, value in vars(args).items():
+        for v in value if isinstance(value, list) else [value]:
+            if isinstance(v, Path) and dest != "out":
+                named.append(v)
+            elif isinstance(v, str) and "=" in v:
+                named.append(Path(v.partition("=")[2]))
+    try:
+        _check_out(out, force, named)
+    except OSError as error:
+        raise BtsynthError(f"{out}: cannot write the study there: "
+                           f"{error.strerror or error}") from None
+
+
+def _inside(path: str, folder: str) -> bool:
+    return os.path.commonpath([path, folder]) == folder
+
+
+def _holds_input(out: Path, inputs: list[str]) -> None:
+    """Refuse a folder a study would replace that holds one of `inputs` (real paths)."""
+    folder = os.path.realpath(out)
+    for path in inputs:
+        if _inside(path, folder):
+            raise BtsynthError(f"{out}: holds {path}, which this study reads; a study "
+                               "replaces its folder as a whole: write it to another folder "
+                               "(btsynth never overwrites what it reads)")
+
+
+def _check_out(out: Path, force: bool, inputs: list[Path]) -> None:
+    _holds_input(out, [os.path.realpath(p) for p in inputs if p.is_file()])
     if out.exists() and not out.is_dir():
         raise BtsynthError(f"{out}: cannot write the study there: not a folder")
     if out.is_dir() and any(out.iterdir()) and not (out / MANIFEST).exists() and not force:
@@ -83,17 +117,16 @@ def check_out(out: Path, force: bool = False) -> None:
     if not above.is_dir():
         raise BtsynthError(f"{out}: cannot write the study there: {above} is a file, not a "
                            "folder")
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryDirectory(dir=parent, prefix=f".{out.name}."):
-            pass
-    except OSError as error:
-        raise BtsynthError(f"{out}: cannot write the study there: "
-                           f"{error.strerror or error}") from None
+    parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=parent, prefix=f".{out.name}."):
+        pass
 
 
 def write_study(out: Path, files: Mapping[str, bytes]) -> None:
-    """Write a study's folder as a whole (see the module docstring)."""
+    """Write a study's folder as a whole (see the module docstring); never over a file
+    the run has read (a tree named in a `--condition`, a world's module)."""
+    from btsynth.cli.files import READ
+    _holds_input(out, sorted(READ) + _modules())
     out = Path(os.path.realpath(out))
     manifest = "".join(f"{hashlib.sha256(data).hexdigest()}  {name}\n"
                        for name, data in sorted(files.items()))
@@ -122,6 +155,13 @@ def write_study(out: Path, files: Mapping[str, bytes]) -> None:
         for left in out.parent.glob(f".{glob.escape(out.name)}.{kind}.*"):
             if left.is_dir() and not left.is_symlink():
                 shutil.rmtree(left, ignore_errors=True)
+
+
+def _modules() -> list[str]:
+    """The real paths of the Python files this run has imported (a world of the user's)."""
+    import sys
+    return [os.path.realpath(f) for m in list(sys.modules.values())
+            if isinstance(f := getattr(m, "__file__", None), str)]
 
 
 def _exchange(a: Path, b: Path) -> bool:

@@ -98,7 +98,7 @@ def study(args: argparse.Namespace) -> int:
     path = shown(args.domain)
     options = options_of(args)
     out: Path = args.out
-    check_out(out, args.force)
+    check_out(args)
     meter = Meter()
     try:
         compiler = Compiler(text, path, options, progress=meter)

@@ -71,7 +71,7 @@ def study(args: argparse.Namespace) -> int:
     from btsynth.cli.worlds.gobot import load
 
     out: Path = args.out
-    check_out(out, args.force)
+    check_out(args)
     world = load(args.world)
     conditions = _conditions(args, read_labels(args.labels))
     meter = Meter()

@@ -94,7 +94,7 @@ def study(args: argparse.Namespace) -> int:
                         explore_phases=int(args.explore_phases), prior=args.prior)
     settings.check()
     out: Path = args.out
-    check_out(out, args.force)
+    check_out(args)
     world = load(args.world)
     manual = read_tree(args.manual)
     domain = shown(args.domain)

@@ -58,7 +58,7 @@ def study(args: argparse.Namespace) -> int:
         raise BtsynthError("--asd 0 --td 0: a study needs at least one child")
     config = kid.load_config() if args.world is None else kid.load_config(
         read_text(args.world), str(args.world))
-    check_out(out, args.force)
+    check_out(args)
     tree, source = study_tree(args, args.tree, args.labels, args.domain)
     meter = Meter()
     try:

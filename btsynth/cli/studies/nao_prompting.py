@@ -43,7 +43,7 @@ def study(args: argparse.Namespace) -> int:
     session = read_tree(args.session)
     world = load_world() if args.world is None else load_world(read_text(args.world),
                                                                str(args.world))
-    check_out(out, args.force)
+    check_out(args)
     prompting, source = study_tree(args, args.tree, args.labels, args.domain)
     meter = Meter()
     try:

@@ -64,7 +64,7 @@ def study(args: argparse.Namespace) -> int:
     from btsynth.cli.worlds.plugin import parameters, world_class
 
     out: Path = args.out
-    check_out(out, args.force)
+    check_out(args)
     spec: str = args.world_spec
     cls = world_class(spec)
     params = parameters(cls, spec, args.world, args.set)
