@@ -40,6 +40,12 @@ TIE_TOLERANCE = 1e-9
 EVALUATION_SHARE = 0.01
 """Partial evaluation stops once the next residual is bounded by this share of the last."""
 
+MAX_SWEEPS = 1_000_000
+"""Most sweeps plain value iteration (`--solver vi`) may need: its residual shrinks by γ a
+sweep, so near γ = 1 it needs about ln(r₀/threshold)/(1 − γ) of them (30 million at
+γ = 1 − 10⁻⁶): refused at the first sweep, pointing to the solvers that take such a
+discount."""
+
 
 @dataclass(frozen=True)
 class Solution:
@@ -345,6 +351,18 @@ class _Stacked:
         ok[ok] = self.mask[chosen[ok], np.flatnonzero(ok)]
         return np.where(ok, chosen, first)
 
+    def _sweeps_fit(self, residual: float, threshold: float) -> None:
+        """Refuse plain value iteration that would need more than `MAX_SWEEPS` sweeps to
+        shrink its first `residual` below `threshold`, by γ a sweep."""
+        import math
+        needed = math.log(residual / threshold) / -math.log(self.gamma)
+        if needed > MAX_SWEEPS:
+            raise SolverError(f"plain value iteration cannot solve this at discount "
+                              f"{self.gamma:.12g}: it would need about {needed:,.0f} sweeps "
+                              f"(the residual shrinks by γ a sweep; at most {MAX_SWEEPS:,}); "
+                              "the default solver (modified policy iteration) and "
+                              "--solver pi solve it exactly")
+
     def value_iteration(self, epsilon: float, partial: int,
                         progress: Callable[[int, float], None] | None
                         ) -> tuple[np.ndarray, int, float]:
@@ -376,6 +394,8 @@ class _Stacked:
                 progress(iterations, residual)
             if residual < threshold:
                 return policy, iterations, residual
+            if iterations == 1 and not partial:
+                self._sweeps_fit(residual, threshold)
             V = TV + lift * change.min()
             if not partial:
                 continue

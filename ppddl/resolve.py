@@ -216,7 +216,15 @@ class Library:
         """Fill `f.diagnostics`: each domain on its own, each problem against its domain."""
         if f.error:
             return
+        first: dict[tuple[str, str], Domain | Problem] = {}
         for d in f.definitions:
+            kind = "domain" if isinstance(d, Domain) else "problem"
+            earlier = first.setdefault((kind, d.name), d)
+            if earlier is not d:  # which one a command would take is not the file's to say
+                line = f" (first at line {earlier.span.line})" if earlier.span else ""
+                f.diagnostics.append(Diagnostic(
+                    "error", f"{kind} '{d.name}' is defined twice in this file{line}", d.span))
+                continue
             if isinstance(d, Domain):
                 f.diagnostics.extend(check_domain(d, self.dialect).diagnostics)
                 continue

@@ -87,6 +87,7 @@ class ModelWorld(World):
     episodes: int = 1
     horizon: int | None = None
     max_steps: int = 100_000
+    progress: Callable[[int, int], None] | None = None  # (episodes done, of all), now and then
     current: int = field(init=False)  # the state now
     episode: int = field(default=0, init=False)
     step: int = field(default=0, init=False)
@@ -131,6 +132,8 @@ class ModelWorld(World):
         if self._ending:
             self._ending, self._taken = False, None
             self.episode += 1
+            if self.progress is not None:
+                self.progress(self.episode, self.episodes)
             self.current, self.step, self._return = self.start, 0, 0.0
             return self.episode < self.episodes
         taken = self._taken
@@ -140,6 +143,8 @@ class ModelWorld(World):
             self._return += self.model.discount ** self.step * self._reward
             self.current = self._successor(taken)
             self.step += 1
+            if self.progress is not None and self.step % 10_000 == 0:
+                self.progress(self.episode, self.episodes)  # a long episode
             ended = bool(self.model.over[self.current]) or self.step == self.horizon \
                 or self.step >= self.max_steps
         elif not self.model.over[self.current]:

@@ -186,3 +186,23 @@ def test_readme_python_examples(monkeypatch: pytest.MonkeyPatch,
         exec(compile(block, "README.md", "exec"), {})
         expected = re.findall(r"# prints: (.*)", block)
         assert capsys.readouterr().out.splitlines() == expected
+
+
+def test_check_refuses_a_name_defined_twice_in_a_file(tmp_path: Path,
+                                                      capsys: pytest.CaptureFixture[str]) -> None:
+    """Which of two same-named definitions a command would take is not the file's to say:
+    `check` refuses the second as `compile` does, at its line; distinct names pass."""
+    domain = "(define (domain t) (:action {} :effect (increase (reward) 1)))\n"
+    problem = "(define (problem {}) (:domain t))\n"
+    cases = {"domains.ppddl": (domain.format("a") + domain.format("b"), "2:1: error: domain 't'"
+                               " is defined twice in this file (first at line 1)"),
+             "problems.ppddl": (domain.format("a") + problem.format("p") + problem.format("p"),
+                                "3:1: error: problem 'p' is defined twice in this file (first "
+                                "at line 2)"),
+             "fine.ppddl": (domain.format("a") + problem.format("p") + problem.format("q"), "")}
+    for name, (text, message) in cases.items():
+        (tmp_path / name).write_text(text, encoding="utf-8")
+        status = cli.main(["check", str(tmp_path / name)])
+        err = capsys.readouterr().err
+        assert status == (1 if message else 0), err
+        assert message in err

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 
 from btsynth.cli.arguments import MAX_EPISODES, MAX_HORIZON, model_arguments, positive
 from btsynth.cli.files import read_labels, read_tree, write_json
+from btsynth.cli.progress import Meter
 from btsynth.cli.worlds import common, limits, write_timeline
 from btsynth.errors import BtsynthError
 
@@ -61,12 +62,17 @@ def simulate(args: argparse.Namespace) -> int:
         raise BtsynthError("the model has no initial state here (no problem, or :init outside "
                            "the state space): give --start ATOMS")
     horizon = args.horizon or horizon_for(solution.discount)
+    meter = Meter()
     world = ModelWorld(_model(mdp, solution.discount), start, np.random.default_rng(args.seed),
-                       args.episodes, horizon)
+                       args.episodes, horizon,
+                       progress=lambda done, total: meter.progress(done, total, "episodes"))
     # The steps are kept only where they are shown or written: the returns need none.
     kept = bool(args.trace or args.json or args.svg)
-    steps, engine = simulate(tree, world, hz=args.hz, path=str(args.tree), record=kept,
-                             limits=limits(args))
+    try:
+        steps, engine = simulate(tree, world, hz=args.hz, path=str(args.tree), record=kept,
+                                 limits=limits(args))
+    finally:
+        meter.done()
     if args.trace:
         for step in steps:
             print(f"tick {step.tick}: {' '.join(step.true_atoms)} -> "

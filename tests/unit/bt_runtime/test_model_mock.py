@@ -89,3 +89,19 @@ def test_leaves_the_model_lacks_are_an_error(tmp_path: Path,
     assert "the actions (follow), (keep-away)" in err
     assert cli.main(["simulate", "model", str(odd)]) == 1
     assert "needs --domain" in capsys.readouterr().err
+
+
+def test_a_long_run_reports_its_episodes(monkeypatch: pytest.MonkeyPatch,
+                                         capsys: pytest.CaptureFixture[str]) -> None:
+    """Episodes × horizon can be 10¹² steps: the run says how far it is (on stderr, the
+    meter's pace), episode by episode and every 10,000 steps of a long one."""
+    from btsynth.cli.progress import Meter
+    said: list[tuple[int, int, str]] = []
+    monkeypatch.setattr(Meter, "progress", lambda self, done, total, label:
+                        said.append((done, total, label)))
+    assert cli.main(["simulate", "model", str(ROOT / "docs" / "gobot.xml"), "--domain", GOBOT,
+                     "--episodes", "3", "--horizon", "25000"]) == 0
+    capsys.readouterr()
+    assert said == [(0, 3, "episodes"), (0, 3, "episodes"), (1, 3, "episodes"),
+                    (1, 3, "episodes"), (1, 3, "episodes"), (2, 3, "episodes"),
+                    (2, 3, "episodes"), (2, 3, "episodes"), (3, 3, "episodes")]

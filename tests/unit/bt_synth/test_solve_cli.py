@@ -123,3 +123,19 @@ def test_every_solver_gives_the_same_policy(solver: str, tmp_path: Path,
     for ours, theirs in zip(data["states"], reference["states"], strict=True):
         assert ours["action"] in theirs["optimal_actions"]
         assert ours["value"] == pytest.approx(theirs["value"], abs=1e-9)
+
+
+def test_value_iteration_that_cannot_end_is_refused(capsys: pytest.CaptureFixture[str]) -> None:
+    """Plain value iteration shrinks its residual by γ a sweep: near γ = 1 it would run for
+    days, so it is refused at its first sweep with the solvers that take such a discount;
+    those solve the same model at once, and plain value iteration still runs where it ends."""
+    for discount in ("0.999999999999", "0.99999"):
+        status, _, err = run(["solve", GOBOT, "--solver", "vi", "--discount", discount],
+                             capsys)
+        assert status == 1
+        assert f"plain value iteration cannot solve this at discount {discount}" in err
+        assert "sweeps" in err and "--solver pi" in err
+        for solver in ("mpi", "pi"):
+            assert run(["solve", GOBOT, "--solver", solver, "--discount", discount],
+                       capsys)[0] == 0
+    assert run(["solve", GOBOT, "--solver", "vi", "--discount", "0.99"], capsys)[0] == 0
