@@ -53,6 +53,12 @@ def positive(kind: type[int] | type[float], high: float | None = None,
     return parse
 
 
+def study_count(text: str) -> float:
+    """A study's count (participants, sessions, runs, phases): a whole number in
+    [1, MAX_STUDY_COUNT]."""
+    return positive(int, MAX_STUDY_COUNT)(text)
+
+
 def finite(text: str) -> float:
     """An option's value: a finite number (a time in a picture, a coordinate)."""
     try:
@@ -87,6 +93,10 @@ MAX_SECONDS = 86_400.0
 MAX_EPISODES = 1_000_000
 MAX_HORIZON = 1_000_000
 """Most episodes, and steps per episode, of `simulate model` (the steps are kept)."""
+MAX_STUDY_COUNT = 100_000
+"""Most participants, sessions, runs or phases a study option may ask for (the papers' studies
+have 11 or 12 participants; the GoBot loop's largest default is 600 phases): the designs
+are laid out before the first one runs."""
 MIN_PRIOR, MAX_PRIOR = 1e-3, 1e6
 """The Dirichlet prior's pseudo-counts per branch (as `bt_synth.fit.MAX_PRIOR`): past 1e6
 the prior drowns any log a lab records (at 1e100 the intervals were NaN, at 1e308 every

@@ -270,6 +270,13 @@ def test_rewards_beyond_a_float_solve_are_refused_at_check(
     (["check", "m.ppddl", "--max-file-size", "nan"], "must be a finite number"),
     (["check", "m.ppddl", "--max-file-size", "-5"], "must be 0 (no limit) or more"),
     (["diff", "a.xml", "b.xml", "--max-edit-work", "0"], "must be positive"),
+    (["study", "within", "w:W", "--participants", "1000000000000", "--out", "o"],
+     "must be at most 100000"),
+    (["study", "gobot", "--participants", "100001", "--out", "o"], "must be at most 100000"),
+    (["study", "aba", "--style-runs", "1e6", "--out", "o"], "must be a whole number"),
+    (["study", "aba", "--sessions", "200000", "--out", "o"], "must be at most 100000"),
+    (["study", "gobot-loop", "--explore-phases", "999999", "--out", "o"],
+     "must be at most 100000"),
 ])
 def test_numeric_options_have_ranges(args: list[str], message: str, tmp_path: Path,
                                      capsys: pytest.CaptureFixture[str]) -> None:

@@ -25,6 +25,7 @@ from btsynth.cli.arguments import (
     model_arguments,
     options_of,
     positive,
+    study_count,
     tree_arguments,
     world_file,
 )
@@ -39,7 +40,7 @@ SWEEP = "8,16,32,64,128,256,512"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--sessions", type=positive(int), default=8, metavar="N",
+    parser.add_argument("--sessions", type=study_count, default=8, metavar="N",
                         help="sessions of the main run (default 8: the paper's eight "
                              "therapists, 72 trials)")
     parser.add_argument("--tuples", type=int, default=100, metavar="K",
@@ -57,9 +58,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(default: every style of the world file, rules,by-emotion,"
                              "attempts,second-sd; empty for none: they take most of the "
                              "study's time, 200 learned trees with the defaults)")
-    parser.add_argument("--style-runs", type=positive(int), default=10, metavar="N",
+    parser.add_argument("--style-runs", type=study_count, default=10, metavar="N",
                         help="runs of each style, each with its own seed (default 10)")
-    parser.add_argument("--style-sessions", type=positive(int), default=8, metavar="N",
+    parser.add_argument("--style-sessions", type=study_count, default=8, metavar="N",
                         help="sessions each style demonstrates per run (default 8, as the "
                              "paper's eight)")
     parser.add_argument("--folds", type=int, default=4, metavar="K",

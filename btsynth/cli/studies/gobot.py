@@ -21,6 +21,7 @@ from btsynth.cli.arguments import (
     MAX_SECONDS,
     model_arguments,
     positive,
+    study_count,
     tree_arguments,
     world_file,
 )
@@ -39,7 +40,7 @@ LIDAR = "gobot_lidar.xml"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--participants", type=positive(int), default=11, metavar="N",
+    parser.add_argument("--participants", type=study_count, default=11, metavar="N",
                         help="simulated children (default 11, as the paper)")
     parser.add_argument("--phase-minutes", type=positive(float, MAX_SECONDS / 60),
                         default=5.0, metavar="M",

@@ -26,6 +26,7 @@ from btsynth.cli.arguments import (
     model_arguments,
     options_of,
     positive,
+    study_count,
     tree_arguments,
     world_file,
 )
@@ -50,12 +51,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="length of every phase (default 5, as the paper)")
     parser.add_argument("--hz", type=positive(float, MAX_HZ), default=10.0,
                         help="tick rate of the simulated clock (default 10)")
-    parser.add_argument("--held-out", type=positive(int), default=30, metavar="K",
+    parser.add_argument("--held-out", type=study_count, default=30, metavar="K",
                         help="held-out children every tree meets (default 30)")
-    parser.add_argument("--world-sessions", type=positive(int), default=WORLD_SESSIONS,
+    parser.add_argument("--world-sessions", type=study_count, default=WORLD_SESSIONS,
                         metavar="W", help="sessions of the sample that measures the world's "
                         f"numbers under the study's trees (default {WORLD_SESSIONS})")
-    parser.add_argument("--explore-phases", type=positive(int), default=EXPLORE_PHASES,
+    parser.add_argument("--explore-phases", type=study_count, default=EXPLORE_PHASES,
                         metavar="P", help="phases of the random robot that measures every "
                         f"branch (default {EXPLORE_PHASES})")
     parser.add_argument("--prior", type=positive(float, MAX_PRIOR, MIN_PRIOR),

@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from btsynth.cli.arguments import positive, world_file
+from btsynth.cli.arguments import study_count, world_file
 from btsynth.cli.files import read_text, read_tree
 from btsynth.cli.progress import Meter
 from btsynth.cli.studies import check_out, study_tree, tree_source, write_study
@@ -26,7 +26,7 @@ SESSION = "nao_prompting_session.xml"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--participants", type=positive(int), default=11, metavar="N",
+    parser.add_argument("--participants", type=study_count, default=11, metavar="N",
                         help="simulated children (default 11, as the paper)")
     parser.add_argument("--session", type=Path, default=bundled(SESSION), metavar="FILE",
                         help="the session tree (default domains/nao_prompting_session.xml)")

@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from btsynth.cli.arguments import MAX_HZ, MAX_SECONDS, positive, world_file
+from btsynth.cli.arguments import MAX_HZ, MAX_SECONDS, positive, study_count, world_file
 from btsynth.cli.files import read_labels, read_tree
 from btsynth.cli.progress import Meter
 from btsynth.cli.studies import check_out, write_study
@@ -34,7 +34,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--control", metavar="NAME",
                         help="add a condition NAME with no tree (the robot present and "
                              "inactive) and count every other against it")
-    parser.add_argument("--participants", type=positive(int), default=12, metavar="N",
+    parser.add_argument("--participants", type=study_count, default=12, metavar="N",
                         help="simulated participants (default 12)")
     parser.add_argument("--phase-seconds", type=positive(float, MAX_SECONDS),
                         default=60.0, metavar="S",
