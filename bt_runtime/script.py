@@ -18,6 +18,14 @@ the world registered, else a blackboard entry (`@name`: the root blackboard's). 
 and their conversions are `bt_runtime.blackboard`'s, so that a script computes, fails and
 leaves the blackboard exactly as BT.CPP's does.  A script that does not parse raises
 `ScriptError` with the column where it stopped.
+
+Two bounds keep a hostile script from exhausting Python's stack.  One expression holds at
+most `MAX_OPERATORS` operators, as in BT.CPP (lexy's operator nesting limit; a comparison
+chain counts once), and its left-to-right chains are evaluated in a loop, not a recursion.
+Parentheses and a conditional's middle nest at most `MAX_NESTING` deep: BT.CPP reads 1024,
+but each level costs the parser ten to twelve Python frames, and a script may be parsed
+while a tree nested `bt_runtime.spec.MAX_DEPTH` deep is being ticked (a code port read from
+the blackboard), with under two hundred of Python's thousand frames left.
 """
 
 from __future__ import annotations
@@ -120,12 +128,21 @@ _REAL = re.compile(r"[-+]?[0-9]+(?:\.[0-9]+(?:[eE][-+]?[0-9]+)?|[eE][-+]?[0-9]+)
 _INTEGER = re.compile(r"[-+]?[0-9]+")
 _HEX = re.compile(r"0[xX]([0-9a-fA-F]+)")
 INT64 = (-(1 << 63), (1 << 63) - 1)
+MAX_OPERATORS = 256
+"""Most operators in one expression (BT.CPP 4.8 refuses the 257th: "maximum operator nesting
+level exceeded"); an assignment, a conditional's `?` and a whole comparison chain count one."""
+MAX_NESTING = 8
+"""Most levels of parentheses and conditionals' middles, one inside another (real scripts
+use none or one or two)."""
 
 
 def parse(text: str) -> Script:
     """Parse a script (BT.CPP's `ParseScript`); raises `ScriptError`."""
     parser = _Parser(text)
-    return Script(text, parser.statements())
+    try:
+        return Script(text, parser.statements())
+    except RecursionError:  # defensive: `MAX_NESTING` keeps the parser well within the stack
+        raise ScriptError("the script nests too deeply to read here", parser.at + 1) from None
 
 
 class _Parser:
@@ -135,6 +152,7 @@ class _Parser:
         self.text, self.at = text, 0
         self.nested = 0  # > 0 inside parentheses or a conditional's middle: any space goes
         self.group: str | None = None  # the operator family of the current expression
+        self.operators = 0  # the operators of the current expression so far
 
     def fail(self, message: str, at: int | None = None) -> ScriptError:
         return ScriptError(message, (self.at if at is None else at) + 1)
@@ -178,14 +196,18 @@ class _Parser:
             found.append(self.expression())
 
     def expression(self) -> Expression:
-        """One lexy `Expression`: its own operator family."""
-        outer, self.group = self.group, None
+        """One lexy `Expression`: its own operator family and count of operators."""
+        outer, self.group, counted, self.operators = self.group, None, self.operators, 0
         try:
             return self.assignment()
         finally:
-            self.group = outer
+            self.group, self.operators = outer, counted
 
     def nested_expression(self) -> Expression:
+        """The expression inside `(` or after `?` (the character just read)."""
+        if self.nested >= MAX_NESTING:
+            raise self.fail(f"parentheses and conditionals nest more than {MAX_NESTING} "
+                            "levels deep", self.at - 1)
         self.nested += 1
         try:
             self.space()
@@ -195,11 +217,20 @@ class _Parser:
         finally:
             self.nested -= 1
 
+    def tally(self, at: int) -> None:
+        """Count one more operator of the current expression, which starts at `at`."""
+        self.operators += 1
+        if self.operators > MAX_OPERATORS:
+            raise self.fail("maximum operator nesting level exceeded", at)
+
     def assignment(self) -> Expression:
         target = self.conditional()
+        self.space()
+        at = self.at
         op = self.operator(_ASSIGNMENTS)
         if op is None:
             return target
+        self.tally(at)
         value = self.conditional()
         if self.operator(_ASSIGNMENTS, consume=False) is not None:
             raise self.fail("operator cannot be chained")
@@ -222,6 +253,7 @@ class _Parser:
         self.space()
         if not self.peek("?"):
             return condition
+        self.tally(self.at)
         self.at += 1
         then = self.nested_expression()
         if not self.peek(":"):
@@ -237,18 +269,25 @@ class _Parser:
     def logical(self) -> Expression:
         left = self.comparison()
         while True:
+            self.space()
+            at = self.at
             op = self.operator(("||", "&&"))
             if op is None:
                 return left
+            self.tally(at)
             left = Binary(op, left, self.comparison())
 
     def comparison(self) -> Expression:
         operands = [self.family(0)]
         ops: list[str] = []
         while True:
+            self.space()
+            at = self.at
             op = self.operator(_COMPARISONS)
             if op is None:
                 break
+            if not ops:
+                self.tally(at)
             ops.append(op)
             operands.append(self.family(0))
         return operands[0] if not ops else Comparison(tuple(ops), tuple(operands))
@@ -274,6 +313,7 @@ class _Parser:
             self.group = family
         elif self.group != family:
             raise self.fail("operator cannot be mixed with previous operators", at)
+        self.tally(at)
 
     def family(self, least: int) -> Expression:
         """Operators of one family by precedence climbing (all left-associative)."""
@@ -288,17 +328,19 @@ class _Parser:
             left = Binary(op, left, self.family(_PRECEDENCE[op]))
 
     def prefix(self) -> Expression:
-        self.space()
-        if self.peek("-"):
-            self.join("-", self.at)
+        """An atom after any run of prefix operators (read in a loop: `------1` is long)."""
+        ops: list[str] = []
+        while True:
+            self.space()
+            if not (self.peek("-") or self.peek("~") or self.peek("!", "=")):
+                break
+            ops.append(self.text[self.at])
+            self.join(ops[-1], self.at)
             self.at += 1
-            return Unary("-", self.prefix())
-        if self.peek("~") or self.peek("!", "="):
-            op = self.text[self.at]
-            self.join(op, self.at)
-            self.at += 1
-            return Unary(op, self.prefix())
-        return self.atom()
+        found = self.atom()
+        for op in reversed(ops):
+            found = Unary(op, found)
+        return found
 
     def atom(self) -> Expression:
         self.space()
@@ -375,8 +417,11 @@ class Environment:
 def run(script: Script, env: Environment) -> Any:
     """Run every statement; the value of the last.  Raises `Failure` or `Conversion`."""
     value = of(0)
-    for statement in script.statements:
-        value = evaluate(statement, env)
+    try:
+        for statement in script.statements:
+            value = evaluate(statement, env)
+    except RecursionError:  # defensive: parsing bounds the depth that evaluation recurses
+        raise Failure("the script nests too deeply to run here") from None
     return value
 
 
@@ -396,10 +441,10 @@ def evaluate(node: Expression, env: Environment) -> Any:
             if entry is None:
                 raise Failure(f"Variable not found: {name}")
             return entry.value
-        case Unary(op, operand):
-            return _unary(op, evaluate(operand, env))
-        case Binary(op, left, right):
-            return _binary(op, evaluate(left, env), evaluate(right, env))
+        case Unary():
+            return _prefixed(node, env)
+        case Binary():
+            return _chain(node, env)
         case Comparison(ops, operands):
             return _compare(ops, operands, env)
         case If(condition, then, otherwise):
@@ -408,6 +453,33 @@ def evaluate(node: Expression, env: Environment) -> Any:
         case Assignment(op, target, value):
             return _assign(op, target, value, env)
     raise AssertionError(node)
+
+
+def _prefixed(node: Unary, env: Environment) -> Any:
+    """A run of prefix operators, innermost first, in a loop."""
+    ops: list[str] = []
+    inner: Expression = node
+    while isinstance(inner, Unary):
+        ops.append(inner.op)
+        inner = inner.operand
+    value = evaluate(inner, env)
+    for op in reversed(ops):
+        value = _unary(op, value)
+    return value
+
+
+def _chain(node: Binary, env: Environment) -> Any:
+    """A left-nested chain `a + b - c …` in a loop, in the recursion's order: each left
+    side, then its right side, then the operator."""
+    rights: list[tuple[str, Expression]] = []
+    left: Expression = node
+    while isinstance(left, Binary):
+        rights.append((left.op, left.right))
+        left = left.left
+    value = evaluate(left, env)
+    for op, right in reversed(rights):
+        value = _binary(op, value, evaluate(right, env))
+    return value
 
 
 def _unary(op: str, value: Any) -> Any:

@@ -164,6 +164,42 @@ def test_subtrees_count_toward_the_depth_guard(tmp_path: Path,
         "the tree nests more than 200 levels deep with its SubTrees expanded")
 
 
+@pytest.mark.parametrize("code, message", [
+    ("x := " + "(" * 150 + "1" + ")" * 150, "t.xml:2: error: Script 'Script': the script"),
+    ("x := " + "(" * 150 + "1" + ")" * 150, "does not parse: parentheses and conditionals "
+     "nest more than 8 levels deep (column 14)"),
+    ("x := " + "+".join(["1"] * 1000), "does not parse: maximum operator nesting level "
+     "exceeded (column 517)"),
+    ("x := " + "-" * 1000 + "1", "maximum operator nesting level exceeded (column 261)"),
+])
+def test_scripts_past_the_parser_s_limits_are_located_errors(
+        code: str, message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    write(tmp_path, "t.xml", f'<root BTCPP_format="4"><BehaviorTree ID="M">\n'
+          f'<Script code="{code}"/></BehaviorTree></root>')
+    write(tmp_path, "s.jsonl", '{"true_atoms": []}\n')
+    run(tmp_path, capsys, ["simulate", "table", "t.xml", "s.jsonl"], 1, message)
+
+
+def test_a_long_script_runs_at_the_deepest_tree(tmp_path: Path,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    """The deepest script the parser takes, in the deepest tree the engine builds, its code
+    parsed while the tree ticks (it comes from the blackboard): no stack runs out."""
+    from xml.sax.saxutils import quoteattr
+
+    from bt_runtime import script
+    from bt_runtime.spec import MAX_DEPTH
+    levels = script.MAX_NESTING
+    code = "x := " + "(v := 1 < 2 + 3 * -" * levels + "1" + ")" * levels
+    wrap = MAX_DEPTH - 3
+    write(tmp_path, "t.xml", '<root BTCPP_format="4" main_tree_to_execute="M">'
+          '<BehaviorTree ID="M">' + "<Inverter>" * wrap + '<SubTree ID="S" c="x := 1"/>' +
+          "</Inverter>" * wrap + '</BehaviorTree><BehaviorTree ID="S"><Sequence>'
+          f"<Script code={quoteattr(f'c := {chr(39)}{code}{chr(39)}')}/>"
+          '<Script code="{c}"/></Sequence></BehaviorTree></root>')
+    write(tmp_path, "s.jsonl", '{"true_atoms": []}\n' * 2)
+    run(tmp_path, capsys, ["simulate", "table", "t.xml", "s.jsonl"], 0, "")
+
+
 def test_each_run_limit_is_named_and_moved_by_its_option(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """The runtime's budgets: a small limit refuses what the default runs, and the message

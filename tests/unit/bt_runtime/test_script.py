@@ -63,6 +63,63 @@ def test_scripts_that_fail_give_btcpp_s_message(code: str, message: str) -> None
         run(code)
 
 
+def chain(op: str, terms: int) -> str:
+    return op.join(["1"] * terms)
+
+
+@pytest.mark.parametrize("code, expected", [
+    ("x := " + chain("+", 256), 256.0),  # 256 operators with the assignment: BT.CPP's most
+    ("x := " + chain("-", 256), -254.0),
+    ("x := " + chain("*", 128) + "+" + chain("*", 128), 2.0),
+    ("x := " + "-" * 254 + "7", 7.0),
+    ("x := " + "!" * 255 + "0", 1.0),
+    ("x := " + chain("||", 256), 1.0),
+    ("x := " + "(" * script.MAX_NESTING + "3" + ")" * script.MAX_NESTING, 3),
+    ("x := " + "1 ? " * script.MAX_NESTING + "4" + " : 0" * script.MAX_NESTING, 4),
+    ("x := " + "(1 + " * script.MAX_NESTING + chain("+", 200) + ")" * script.MAX_NESTING,
+     script.MAX_NESTING + 200.0),
+])
+def test_long_scripts_within_btcpp_s_limits_compute(code: str, expected: object) -> None:
+    assert run(code)["x"] == expected
+
+
+def test_long_chains_run_in_a_loop_not_a_recursion() -> None:
+    """Evaluation takes no stack per term: a chain far longer than the parser allows, built
+    by hand, still runs under a recursion limit that a recursive evaluation would pass."""
+    import sys
+
+    node: script.Expression = script.Literal(bb.of(1, "long"))
+    for _ in range(100_000):
+        node = script.Binary("+", node, script.Literal(bb.of(1, "long")))
+    negated: script.Expression = script.Literal(bb.of(1, "long"))
+    for _ in range(100_001):
+        negated = script.Unary("-", negated)
+    env = script.Environment(bb.Blackboard())
+    assert sys.getrecursionlimit() < 100_000
+    assert script.evaluate(node, env).value == 100_001.0
+    assert script.evaluate(negated, env).value == -1.0
+
+
+@pytest.mark.parametrize("code, message, column", [
+    ("x := " + chain("+", 257), "maximum operator nesting level exceeded", 517),  # BT.CPP's
+    ("x := " + chain("+", 100_000), "maximum operator nesting level exceeded", 517),
+    ("x := " + "-" * 256 + "1", "maximum operator nesting level exceeded", 261),
+    ("x := " + "-" * 1000 + "1", "maximum operator nesting level exceeded", 261),
+    ("x := " + chain("+", 256) + " < 1", "maximum operator nesting level exceeded", 518),
+    ("x := " + "(" * 150 + "1" + ")" * 150,
+     f"parentheses and conditionals nest more than {script.MAX_NESTING} levels deep",
+     6 + script.MAX_NESTING),
+    ("x := " + "1 ? " * 150 + "1" + " : 0" * 150,
+     f"parentheses and conditionals nest more than {script.MAX_NESTING} levels deep",
+     4 + 4 * (script.MAX_NESTING + 1)),
+])
+def test_scripts_beyond_the_limits_are_refused_where_they_pass(code: str, message: str,
+                                                               column: int) -> None:
+    with pytest.raises(script.ScriptError) as caught:
+        script.parse(code)
+    assert (caught.value.message, caught.value.column) == (message, column)
+
+
 # ---------------------------------------------------------------- against BT.CPP
 
 NAMES = ["a", "b", "c", "s", "t", "@g", "_p", "x", "n"]
