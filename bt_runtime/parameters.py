@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from importlib.resources import files
 from typing import Any
 
-from bt_runtime.spec import TreeError
+from bt_runtime.spec import MAX_DEPTH, TreeError
 
 Key = tuple[str, ...]
 
@@ -38,14 +38,34 @@ def defaults_text(package: str, name: str) -> str:
 
 
 def parse(text: str, path: str) -> dict[str, Any]:
-    """TOML text as data, or a located `WorldError`."""
+    """TOML text as data, nested at most `MAX_DEPTH` levels (tables and arrays), or a
+    located `WorldError`."""
     try:
-        return tomllib.loads(text.removeprefix("\ufeff"))
+        data = tomllib.loads(text.removeprefix("\ufeff"))
     except tomllib.TOMLDecodeError as error:
         found = re.search(r"line (\d+)", str(error))
         line = int(found.group(1)) if found else max(1, len(text.splitlines())) \
             if "end of document" in str(error) else None
         raise WorldError(f"not TOML: {error}", path, line) from None
+    except RecursionError:  # tomllib reads nested arrays and inline tables recursively
+        raise WorldError("nested too deeply to read (arrays or inline tables inside one "
+                         "another)", path) from None
+    if _deeper_than(data, MAX_DEPTH):  # `[a.b.c…]` headers nest without recursing
+        raise WorldError(f"nested more than {MAX_DEPTH} levels deep", path)
+    return data
+
+
+def _deeper_than(data: object, limit: int) -> bool:
+    """Whether tables and arrays nest more than `limit` levels in `data` (in a loop)."""
+    stack: list[tuple[object, int]] = [(data, 0)]
+    while stack:
+        node, depth = stack.pop()
+        if isinstance(node, (dict, list)):
+            if depth > limit:
+                return True
+            stack.extend((child, depth + 1)
+                         for child in (node.values() if isinstance(node, dict) else node))
+    return False
 
 
 @dataclass(frozen=True)

@@ -346,6 +346,27 @@ def test_world_parameters_have_ranges(world: str, tree: Path, text: str, message
     run(tmp_path, capsys, ["simulate", world, str(tree), "--world", "w.toml"], 1, message)
 
 
+@pytest.mark.parametrize("text", [
+    "a = " + "[" * 1000 + "]" * 1000 + "\n",
+    "a = " + "{x = " * 1000 + "1" + "}" * 1000 + "\n",
+    "[robot." + ".".join(["t"] * 3000) + "]\nx = 1\n",  # a header nests without recursing
+])
+def test_world_files_nested_too_deeply_are_refused(text: str, tmp_path: Path,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    write(tmp_path, "w.toml", text)
+    run(tmp_path, capsys, ["simulate", "gobot", str(GOBOT_TREE), "--world", "w.toml"], 1,
+        "w.toml: error: nested ")
+
+
+def test_a_free_table_nested_too_deeply_is_refused() -> None:
+    """The ABA world's emotion tables take any key, so nothing stops a deep header but the
+    depth check of the file."""
+    from bt_runtime.mocks import aba
+    from bt_runtime.parameters import WorldError
+    with pytest.raises(WorldError, match="w.toml: error: nested more than 200 levels deep"):
+        aba.load_world("[child.sd." + ".".join(["e"] * 3000) + "]\nx = 1\n", "w.toml")
+
+
 def test_child_traits_have_ranges(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     run(tmp_path, capsys, ["simulate", "gobot", str(GOBOT_TREE), "--child", "age=1e308"], 1,
         "age=1e308 must lie in [0, 18]")
