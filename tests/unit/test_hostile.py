@@ -14,6 +14,7 @@ import hashlib
 import json
 import math
 import os
+import sys
 from pathlib import Path
 
 import pytest
@@ -365,6 +366,32 @@ def test_a_free_table_nested_too_deeply_is_refused() -> None:
     from bt_runtime.parameters import WorldError
     with pytest.raises(WorldError, match="w.toml: error: nested more than 200 levels deep"):
         aba.load_world("[child.sd." + ".".join(["e"] * 3000) + "]\nx = 1\n", "w.toml")
+
+
+@pytest.mark.parametrize("spec, message", [
+    (":", ":: write package.module:Name (a module, a colon, and the bt_runtime.world.World "
+     "subclass it defines)"),
+    ("hostile_half:", "hostile_half:: write package.module:Name"),
+    (":Half", ":Half: write package.module:Name"),
+    ("bt_runtime.world:World", "bt_runtime.world:World: World is the base class itself"),
+    ("hostile_half:Half", "hostile_half:Half: Half is abstract (it does not define advance, "
+     "registration): name a subclass of bt_runtime.world.World that defines them"),
+    ("hostile_syntax:W", "hostile_syntax:W: cannot import hostile_syntax: SyntaxError: "),
+    ("hostile_raises:W", "hostile_raises:W: cannot import hostile_raises: RuntimeError: "
+     "no robot here"),
+    (".relative:W", ".relative:W: cannot import .relative: TypeError: "),
+    ("bt_runtime.world:Step", "is not a bt_runtime.world.World subclass"),
+])
+def test_a_world_of_one_s_own_that_cannot_run_is_named(
+        spec: str, message: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    write(tmp_path, "hostile_half.py", "from bt_runtime.world import World\n\n\n"
+          "class Half(World):\n    def observe(self):\n        return ()\n")
+    write(tmp_path, "hostile_syntax.py", "def f(:\n")
+    write(tmp_path, "hostile_raises.py", "raise RuntimeError('no robot here')\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setattr(sys, "dont_write_bytecode", True)  # no __pycache__ in the folder
+    run(tmp_path, capsys, ["simulate", spec, str(GOBOT_TREE)], 1, message)
 
 
 def test_child_traits_have_ranges(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -44,17 +44,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def world_class(spec: str) -> type[World]:
     """The World subclass `spec` names: `package.module:Name` or an entry point's name."""
+    import inspect
+
     from bt_runtime.world import World
 
     if ":" in spec:
         module_name, _, attribute = spec.partition(":")
+        if not module_name.strip() or not attribute.strip():
+            raise BtsynthError(f"{spec}: write package.module:Name (a module, a colon, and "
+                               "the bt_runtime.world.World subclass it defines)")
         if os.getcwd() not in sys.path:  # as `python -m` and uvicorn find an app
             sys.path.insert(0, os.getcwd())
         try:
             module = importlib.import_module(module_name)
-        except ImportError as error:
-            raise BtsynthError(f"{spec}: cannot import {module_name}: {error}") from None
-        found = getattr(module, attribute, None)
+            found = getattr(module, attribute, None)
+        except Exception as error:  # the user's module, whatever it raises on import
+            raise BtsynthError(f"{spec}: cannot import {module_name}: "
+                               f"{type(error).__name__}: {error}") from None
         if found is None:
             raise BtsynthError(f"{spec}: {module_name} has no {attribute}")
     else:
@@ -72,6 +78,14 @@ def world_class(spec: str) -> type[World]:
                                f"loaded: {error}") from None
     if not (isinstance(found, type) and issubclass(found, World)):
         raise BtsynthError(f"{spec}: {found!r} is not a bt_runtime.world.World subclass")
+    if found is World:
+        raise BtsynthError(f"{spec}: World is the base class itself: name a subclass of "
+                           "bt_runtime.world.World that defines its abstract methods")
+    if inspect.isabstract(found):
+        missing = ", ".join(sorted(getattr(found, "__abstractmethods__", ())))
+        raise BtsynthError(f"{spec}: {found.__qualname__} is abstract (it does not define "
+                           f"{missing}): name a subclass of bt_runtime.world.World that "
+                           "defines them")
     return found
 
 
