@@ -221,14 +221,42 @@ def _check_sense(world: World, params: Parameters) -> None:
             if not getattr(obj, key) > 0:
                 raise fail(table, key, f"must be positive, not {getattr(obj, key)}")
 
-    space, robot, pop = world.space, world.robot, world.population
+    def at_least_0(table: str, obj: object, *keys: str) -> None:
+        for key in keys:
+            if not getattr(obj, key) >= 0:
+                raise fail(table, key, f"must be at least 0, not {getattr(obj, key)}")
+
+    space, robot, pop, lidar = world.space, world.robot, world.population, world.lidar
+    # Lengths, rates, durations and spreads: a negative one makes no room, robot or child.
     positive("space", space, "mat", "mats_x", "mats_y")
-    positive("robot", robot, "max_linear", "max_angular", "radius", "turn_gain")
-    positive("lidar", world.lidar, "hz")
+    positive("robot", robot, "max_linear", "max_angular", "radius", "turn_gain",
+             "follow_standoff", "keep_away_range", "turn_rate")
+    at_least_0("robot", robot, "wall_margin")
+    positive("lidar", lidar, "hz", "range")
+    at_least_0("lidar", lidar, "stop_distance", "ahead_distance")
+    if not 0 < lidar.ahead_half_angle <= 180:
+        raise fail("lidar", "ahead_half_angle", "must lie in (0, 180] degrees, not "
+                   f"{lidar.ahead_half_angle}")
     positive("tracking", world.tracking, "hz")
     positive("sensing", world.sensing, "walk_window")
+    at_least_0("sensing", world.sensing, "motion_floor")
     positive("population", pop, "radius", "speed_min", "age_sd", "steps_per_hour",
-             "habituation", "recovery")
+             "habituation", "recovery", "play_distance", "retreat_distance",
+             "reach_bubbles", "reach_lights", "reach_sounds", "reach_motion")
+    at_least_0("population", pop, "speed_sd", "steps_per_hour_sigma", "toy_weight",
+               "floor_weight", "bubble_cloud", "personal_distance")
+    if not 0 <= pop.bout_speed_spread <= 1:
+        raise fail("population", "bout_speed_spread", "must lie in [0, 1] (a bout is the "
+                   f"preferred speed times U(1 - spread, 1)), not {pop.bout_speed_spread}")
+    for key in ("interest_robot", "interest_motion", "interest_bubbles", "interest_lights",
+                "interest_sounds"):
+        median, sigma = getattr(pop, key)
+        if not (median > 0 and sigma >= 0):
+            raise fail("population", key, "must be a lognormal's [median > 0, sigma >= 0], "
+                       f"not {[median, sigma]}")
+    if not -2 * math.pi <= robot.start[2] <= 2 * math.pi:
+        raise fail("robot", "start", f"heading must lie in [-2 pi, 2 pi] rad, not "
+                   f"{robot.start[2]}")
     for key in ("follow_speed", "keep_away_speed", "wander_speed"):
         if not 0 <= getattr(robot, key) <= robot.max_linear:
             raise fail("robot", key, f"must lie in [0, max_linear = {robot.max_linear}]")
@@ -260,8 +288,9 @@ def _check_sense(world: World, params: Parameters) -> None:
         raise fail("population", "wariness", "needs two positive Beta parameters")
     for key in ("speed_by_age", "step_by_age"):
         ages = [a for a, _ in getattr(pop, key)]
-        if ages != sorted(set(ages)) or any(v <= 0 for _, v in getattr(pop, key)):
-            raise fail("population", key, "needs increasing ages and positive values")
+        if ages != sorted(set(ages)) or ages[0] < 0 or \
+                any(v <= 0 for _, v in getattr(pop, key)):
+            raise fail("population", key, "needs increasing ages from 0 and positive values")
     for name, seconds in world.durations:
         if not seconds > 0:
             raise fail("durations", name, f"must be positive, not {seconds}")

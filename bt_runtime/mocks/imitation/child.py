@@ -79,12 +79,19 @@ def load_config(text: str | None = None, path: str = "world.toml") -> Config:
                 "glitch_size"):
         p.number(f"kinect.{key}", low=0.0)
     p.integer("kinect.glitch_frames", low=0, high=1000)
+    p.number("kinect.shoulder_height", low=-2.0, high=2.0)  # above or below the axis, in view
     for key in ("stature_sd", "upper_arm", "forearm", "shoulder_width"):
         p.number(f"body.{key}", low=0.0, high=1.0)
+    rows = p.value("body.stature_by_age")
+    ages = [row[0] for row in rows]
+    if ages != sorted(set(ages)) or ages[0] < 0 or any(not row[1] > 0 for row in rows):
+        raise p.error("body.stature_by_age", "needs increasing ages from 0 and statures "
+                                             "above 0 m")
     for key in p.table("posture"):
         p.number(f"posture.{key}", low=0.0)
     for key in ("small_wave_fraction", "right_handed"):
         p.probability(f"movement.{key}")
+    p.number("movement.pose_sd", low=0.0)
     for key in ("rise_time", "lower_time", "hold_time", "wave_stroke", "wave_strokes",
                 "wave_amplitude"):
         low, high = p.numbers(f"movement.{key}", 2, low=0.0)
@@ -93,6 +100,14 @@ def load_config(text: str | None = None, path: str = "world.toml") -> Config:
                                              f"{high:g}]")
     for key in p.table("protocol"):
         p.number(f"protocol.{key}", low=0.0)
+    for key in ("adults", "children", "repetitions", "negatives"):
+        p.integer(f"pilot.{key}", low=0)
+    p.number("pilot.adult_age", above=0.0)
+    young, old = p.pair("pilot.child_age", low=0.0)
+    if young > old:
+        raise p.error("pilot.child_age", f"must be a range [low, high], not [{young:g}, "
+                                         f"{old:g}]")
+    p.probability("pilot.skill")
     profiles = {}
     for name in p.table("profiles"):
         key = f"profiles.{name}"
