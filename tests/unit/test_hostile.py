@@ -14,6 +14,7 @@ import hashlib
 import json
 import math
 import os
+import sys
 from pathlib import Path
 
 import pytest
@@ -162,6 +163,42 @@ def test_subtrees_count_toward_the_depth_guard(tmp_path: Path,
     write(tmp_path, "s.jsonl", '{"true_atoms": []}\n')
     run(tmp_path, capsys, ["simulate", "table", "chain.xml", "s.jsonl"], 1,
         "the tree nests more than 200 levels deep with its SubTrees expanded")
+
+
+@pytest.mark.parametrize("code, message", [
+    ("x := " + "(" * 150 + "1" + ")" * 150, "t.xml:2: error: Script 'Script': the script"),
+    ("x := " + "(" * 150 + "1" + ")" * 150, "does not parse: parentheses and conditionals "
+     "nest more than 8 levels deep (column 14)"),
+    ("x := " + "+".join(["1"] * 1000), "does not parse: maximum operator nesting level "
+     "exceeded (column 517)"),
+    ("x := " + "-" * 1000 + "1", "maximum operator nesting level exceeded (column 261)"),
+])
+def test_scripts_past_the_parser_s_limits_are_located_errors(
+        code: str, message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    write(tmp_path, "t.xml", f'<root BTCPP_format="4"><BehaviorTree ID="M">\n'
+          f'<Script code="{code}"/></BehaviorTree></root>')
+    write(tmp_path, "s.jsonl", '{"true_atoms": []}\n')
+    run(tmp_path, capsys, ["simulate", "table", "t.xml", "s.jsonl"], 1, message)
+
+
+def test_a_long_script_runs_at_the_deepest_tree(tmp_path: Path,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    """The deepest script the parser takes, in the deepest tree the engine builds, its code
+    parsed while the tree ticks (it comes from the blackboard): no stack runs out."""
+    from xml.sax.saxutils import quoteattr
+
+    from bt_runtime import script
+    from bt_runtime.spec import MAX_DEPTH
+    levels = script.MAX_NESTING
+    code = "x := " + "(v := 1 < 2 + 3 * -" * levels + "1" + ")" * levels
+    wrap = MAX_DEPTH - 3
+    write(tmp_path, "t.xml", '<root BTCPP_format="4" main_tree_to_execute="M">'
+          '<BehaviorTree ID="M">' + "<Inverter>" * wrap + '<SubTree ID="S" c="x := 1"/>' +
+          "</Inverter>" * wrap + '</BehaviorTree><BehaviorTree ID="S"><Sequence>'
+          f"<Script code={quoteattr(f'c := {chr(39)}{code}{chr(39)}')}/>"
+          '<Script code="{c}"/></Sequence></BehaviorTree></root>')
+    write(tmp_path, "s.jsonl", '{"true_atoms": []}\n' * 2)
+    run(tmp_path, capsys, ["simulate", "table", "t.xml", "s.jsonl"], 0, "")
 
 
 def test_each_run_limit_is_named_and_moved_by_its_option(
@@ -315,6 +352,53 @@ def test_world_parameters_have_ranges(world: str, tree: Path, text: str, message
                                       ) -> None:
     write(tmp_path, "w.toml", text)
     run(tmp_path, capsys, ["simulate", world, str(tree), "--world", "w.toml"], 1, message)
+
+
+@pytest.mark.parametrize("text", [
+    "a = " + "[" * 1000 + "]" * 1000 + "\n",
+    "a = " + "{x = " * 1000 + "1" + "}" * 1000 + "\n",
+    "[robot." + ".".join(["t"] * 3000) + "]\nx = 1\n",  # a header nests without recursing
+])
+def test_world_files_nested_too_deeply_are_refused(text: str, tmp_path: Path,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    write(tmp_path, "w.toml", text)
+    run(tmp_path, capsys, ["simulate", "gobot", str(GOBOT_TREE), "--world", "w.toml"], 1,
+        "w.toml: error: nested ")
+
+
+def test_a_free_table_nested_too_deeply_is_refused() -> None:
+    """The ABA world's emotion tables take any key, so nothing stops a deep header but the
+    depth check of the file."""
+    from bt_runtime.mocks import aba
+    from bt_runtime.parameters import WorldError
+    with pytest.raises(WorldError, match="w.toml: error: nested more than 200 levels deep"):
+        aba.load_world("[child.sd." + ".".join(["e"] * 3000) + "]\nx = 1\n", "w.toml")
+
+
+@pytest.mark.parametrize("spec, message", [
+    (":", ":: write package.module:Name (a module, a colon, and the bt_runtime.world.World "
+     "subclass it defines)"),
+    ("hostile_half:", "hostile_half:: write package.module:Name"),
+    (":Half", ":Half: write package.module:Name"),
+    ("bt_runtime.world:World", "bt_runtime.world:World: World is the base class itself"),
+    ("hostile_half:Half", "hostile_half:Half: Half is abstract (it does not define advance, "
+     "registration): name a subclass of bt_runtime.world.World that defines them"),
+    ("hostile_syntax:W", "hostile_syntax:W: cannot import hostile_syntax: SyntaxError: "),
+    ("hostile_raises:W", "hostile_raises:W: cannot import hostile_raises: RuntimeError: "
+     "no robot here"),
+    (".relative:W", ".relative:W: cannot import .relative: TypeError: "),
+    ("bt_runtime.world:Step", "is not a bt_runtime.world.World subclass"),
+])
+def test_a_world_of_one_s_own_that_cannot_run_is_named(
+        spec: str, message: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    write(tmp_path, "hostile_half.py", "from bt_runtime.world import World\n\n\n"
+          "class Half(World):\n    def observe(self):\n        return ()\n")
+    write(tmp_path, "hostile_syntax.py", "def f(:\n")
+    write(tmp_path, "hostile_raises.py", "raise RuntimeError('no robot here')\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setattr(sys, "dont_write_bytecode", True)  # no __pycache__ in the folder
+    run(tmp_path, capsys, ["simulate", spec, str(GOBOT_TREE)], 1, message)
 
 
 def test_child_traits_have_ranges(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
