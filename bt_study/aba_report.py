@@ -153,7 +153,7 @@ def report(results: Results, figure_name: str = "aba.svg") -> str:
            f"Model `{results.domain}` (written tree {results.written_nodes} "
            f"nodes), objective "
            + ("expected total reward (`--discount 1`)" if settings.discount == 1 else
-              f"discount {settings.discount:g}")
+              f"discount {settings.discount:.12g}")
            + f"; seed {settings.seed}; Dirichlet({settings.prior:g}) prior for `fit`.\n",
            f"![accuracy, convergence, confusion]({figure_name})\n",
            "## Table I from the compiled tree\n",

@@ -407,7 +407,7 @@ def solve(model: IntervalMDP, discount: float, start: np.ndarray | None = None) 
     from `start` (the point model's policy, or the first selectable action)."""
     mdp = model.mdp
     if not 0 < discount < 1:
-        raise SolverError(f"--robust needs a discount below 1 (not {discount:g}): the "
+        raise SolverError(f"--robust needs a discount below 1 (not {discount:.12g}): the "
                           "worst case over the intervals may never end")
     S, A = mdp.n_states, mdp.n_actions
     P = len(model.pair_action)

@@ -214,9 +214,11 @@ def check(run: pipeline.Solved, interval: Interval) -> bool:
             continue
         # Just past a crossing the two actions' Q differ by less than the solver's tie
         # tolerance (relative to |V|, which may dwarf the number), so the probe moves out
-        # by decades until the change shows or it is 10^4 steps away.
-        ok &= any(_changes(run, number, bound + direction * step * scale, change)
-                  for step in (STEP * 10 ** k for k in range(5)))
+        # by decades until the change shows, it is 10^4 steps away or at the number's
+        # limit (a probability past it would make a sibling negative).
+        probes = (bound + direction * STEP * 10 ** k * scale for k in range(5))
+        ok &= any(_changes(run, number, value, change) for value in probes
+                  if limit is None or (value - limit) * direction <= 0)
     return ok
 
 

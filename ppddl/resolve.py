@@ -278,8 +278,10 @@ class Library:
             _raise_parse_error(f)
         problems = [(p, f) for f in files for p in f.problems]
         if len(problems) > 1:
-            raise BtsynthError(f"{len(problems)} problems given; name one file with one "
-                               "problem")
+            raise BtsynthError(f"{len(problems)} problems given ("
+                               + ", ".join(f"'{p.name}' in {f.path}" for p, f in problems[:3])
+                               + (", …" if len(problems) > 3 else "")
+                               + "); name one file with one problem")
         if problems:
             problem, own = problems[0]
             first = files[0]

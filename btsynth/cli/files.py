@@ -159,7 +159,11 @@ def _include(tree: Tree, path: Path, chain: tuple[str, ...],
         if real in found:
             continue
         if not os.path.isfile(target):
-            raise TreeError(f"{where}: no such file {target}", str(path), line)
+            what = ("is a folder, not a tree file" if os.path.isdir(target) else
+                    "is not a regular file (a device, a pipe?)" if os.path.exists(target)
+                    else "no such file")
+            raise TreeError(f"{where}: {target}: {what}" if what != "no such file" else
+                            f"{where}: no such file {target}", str(path), line)
         try:
             text = read_text(target)
         except BtsynthError as error:

@@ -95,7 +95,8 @@ def fit(args: argparse.Namespace) -> int:
     for log in logs:
         transitions += read_log(read_text(log), str(log), skipped)
     if not transitions:
-        raise BtsynthError("the logs hold no transition (a state, one action, the next state)")
+        raise BtsynthError(f"{', '.join(map(str, logs))}: the logs hold no transition (a "
+                           "state, one action, the next state)")
     texts = _texts(result)
     fitted = fitting.fit(result.grounding, transitions, args.prior, texts,
                          skip_unknown=args.skip_unknown)
@@ -302,7 +303,7 @@ def sensitivity(args: argparse.Namespace) -> int:
     found = analysis.sensitivity(result, _texts(result), verify=not args.no_verify,
                                  progress=meter.progress)
     meter.done()
-    sys.stdout.write(f"discount {found.discount:g}: the interval of each number in which the "
+    sys.stdout.write(f"discount {found.discount:.12g}: the interval of each number in which the "
                      f"solved policy stays optimal, {analysis.HELD}\n")
     sys.stdout.write(analysis.describe(found, None if args.all else 20))
     failed = [i.number.where for i in found.intervals if i.verified is False]

@@ -99,11 +99,15 @@ def test_a_file_included_twice_is_read_once(tmp_path: Path) -> None:
     ("ros", 'top.xml:2: error: <include ros_pkg="nav">: a path inside a ROS package'),
     ("nameless", "top.xml:2: error: <include> names no file"),
     ("broken", "b.xml:1: error: not well-formed XML"),
+    ("folder", "sub: is a folder, not a tree file"),
+    ("device", '<include path="/dev/null">: /dev/null: is not a regular file'),
 ])
 def test_what_btsynth_cannot_include_is_one_located_line(
         case: str, message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     include = {"missing": ("gone.xml",), "loop": ("b.xml",), "self": ("top.xml",),
-               "twice": ("b.xml",), "broken": ("b.xml",)}.get(case, ())
+               "twice": ("b.xml",), "broken": ("b.xml",), "folder": ("sub",),
+               "device": ("/dev/null",)}.get(case, ())
+    (tmp_path / "sub").mkdir()
     top = tree_file(tmp_path / "top.xml", "Top", "<AlwaysSuccess/>", includes=include)
     if case == "loop":
         tree_file(tmp_path / "b.xml", "B", "<AlwaysSuccess/>", includes=("top.xml",))

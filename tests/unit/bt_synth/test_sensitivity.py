@@ -425,3 +425,17 @@ def test_the_grid_skips_only_pairs_that_cannot_reach_zero() -> None:
         differs += int(np.not_equal(analysis.largest_many(blind, grid) > noise,
                                     exact > noise).sum())
     assert crossings > 0 and pruned > 0 and differs > 0
+
+
+@pytest.mark.slow
+def test_the_check_never_probes_a_probability_past_its_limit(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    """Near γ = 1 an end's change hides under the tie tolerance, and the check probes out by
+    decades: never past a probability's limit, where a sibling would go negative (this run
+    ended on `negative probability` at a line of the bundled model).  The ends it cannot
+    confirm there are said, and the header gives the discount as given."""
+    status = cli.main(["sensitivity", str(GOBOT), "--discount", "0.999999999"])
+    captured = capsys.readouterr()
+    assert status == 0, captured.err
+    assert "negative probability" not in captured.err
+    assert captured.out.startswith("discount 0.999999999: ")
