@@ -6,6 +6,7 @@ import argparse
 import contextlib
 import errno
 import os
+import re
 import stat
 import sys
 from collections.abc import Callable, Iterator
@@ -66,6 +67,12 @@ def read_text(path: Path) -> str:
     """A file btsynth reads besides PPDDL (a tree, labels, a world, sessions, logs, …),
     decoded; larger than the run's limit, refused before it is read into memory (a pipe
     too: it is read up to one byte past the limit)."""
+    from ppddl.text import decode
+    return decode(read_bytes(path))
+
+
+def read_bytes(path: Path) -> bytes:
+    """A file's bytes, within the run's limit (see `read_text`)."""
     limit = _LIMIT_MB[0]
     try:
         with open(path, "rb") as source:
@@ -75,8 +82,46 @@ def read_text(path: Path) -> str:
     if limit is not None and len(data) > limit * 1e6:
         raise BtsynthError(f"{path}: the file is over the limit of {limit:g} MB; "
                            "--max-file-size MB raises the limit, --max-file-size 0 lifts it")
-    from ppddl.text import decode
-    return decode(data)
+    return data
+
+
+_DECLARED = re.compile(rb"""<\?xml\s[^>]*?\bencoding\s*=\s*["']([A-Za-z][A-Za-z0-9._-]*)["']""")
+_UTF_8_BOM = b"\xef\xbb\xbf"
+
+
+def read_xml(path: Path) -> str:
+    """An XML file's text: in the encoding its declaration names (`<?xml … encoding="…"?>`),
+    else UTF-8, XML's default (a UTF-16 file with its byte-order mark, as `read_text`).
+    Bytes that are not of that encoding are refused at their line and column, never read
+    as Latin-1 (which would turn a byte 0xff in a name into `ÿ`)."""
+    import codecs
+    data = read_bytes(path)
+    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
+        from ppddl.text import decode
+        return decode(data)
+    body = data.removeprefix(_UTF_8_BOM)
+    declared = _DECLARED.match(body)
+    name, encoding = "UTF-8", "utf-8"
+    if declared is not None:
+        name = declared.group(1).decode("ascii")
+        try:
+            encoding = codecs.lookup(name).name
+        except LookupError:
+            raise BtsynthError(f"{path}:1: error: the XML declaration names the encoding "
+                               f"'{name}', which btsynth does not know (write the file in "
+                               "UTF-8)") from None
+        if encoding.startswith(("utf-16", "utf-32")):
+            name, encoding = "UTF-8", "utf-8"  # declared in ASCII bytes: not UTF-16 after all
+    try:
+        return body.decode(encoding)
+    except UnicodeDecodeError as error:
+        start = error.start
+        line_start = body.rfind(b"\n", 0, start) + 1
+        line = body.count(b"\n", 0, start) + 1
+        column = len(body[line_start:start].decode(encoding, errors="replace")) + 1
+        what = "UTF-8" if encoding == "utf-8" else f"{name}, as the XML declaration says"
+        raise BtsynthError(f"{path}:{line}:{column}: error: not {what} "
+                           f"(byte 0x{body[start]:02x})") from None
 
 
 def read_tree(path: Path, forms: dict[str, str] | None = None) -> Tree:
@@ -86,7 +131,7 @@ def read_tree(path: Path, forms: dict[str, str] | None = None) -> Tree:
     suffix = path.suffix.lower()
     if suffix not in (".tree", ".xml"):
         raise BtsynthError(f"{path}: read trees from .xml (BT.CPP) or .tree (the reference's)")
-    text = read_text(path)
+    text = read_text(path) if suffix == ".tree" else read_xml(path)
     if suffix == ".tree":
         tree = from_tree_text(text, str(path))
     else:
@@ -144,7 +189,7 @@ def _include(tree: Tree, path: Path, chain: tuple[str, ...],
         if not os.path.isfile(target):
             raise TreeError(f"{where}: no such file {target}", str(path), line)
         try:
-            text = read_text(target)
+            text = read_xml(target)
         except BtsynthError as error:
             raise TreeError(f"{where}: {error}", str(path), line) from None
         child = from_xml(text, str(target))
