@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from bt_runtime import blackboard as bb
 from bt_runtime.blackboard import STRING
-from bt_runtime.nodes import Node, PortError, PortSpec, halt_child, input_port
+from bt_runtime.nodes import Node, PortError, PortSpec, halt_child, input_port, load_error
 from bt_runtime.spec import FAILURE, IDLE, RUNNING, SKIPPED, SUCCESS, Status
 
 
@@ -157,6 +157,10 @@ class Parallel(Control):
         self.done: set[int] = set()
         self.successes = self.failures = 0
 
+    def verify(self) -> None:
+        for port, never in (("success_count", "succeed"), ("failure_count", "fail")):
+            _within(self, port, never)
+
     def tick(self) -> Status:
         success_port = self.read("success_count", "int")
         failure_port = self.read("failure_count", "int")
@@ -200,12 +204,24 @@ class Parallel(Control):
         super().halt()
 
 
+def _within(node: Node, port: str, never: str) -> None:
+    """Refuse a literal threshold `port` of a Parallel above its number of children."""
+    value, n = node.literal(port, "int"), len(node.children)
+    if isinstance(value, int) and n < _count(value, n):
+        raise load_error(node, f'{port}="{value}" with {n} '
+                         f"{'child' if n == 1 else 'children'}: it can never {never} "
+                         "(BT.CPP: Number of children is less than threshold)")
+
+
 class ParallelAll(Parallel):
     """BT.CPP's `ParallelAll`: tick the unfinished children until every one has finished
     (or was skipped); fail if `max_failures` of them failed (negative: from the end)."""
 
     __slots__ = ()
     PORTS = (input_port("max_failures", "int", "1"),)
+
+    def verify(self) -> None:
+        _within(self, "max_failures", "fail")
 
     def tick(self) -> Status:
         port = self.read("max_failures", "int")
@@ -249,6 +265,9 @@ class IfThenElse(Control):
     def setup(self) -> None:
         self.branch = 0
 
+    def verify(self) -> None:
+        _two_or_three(self)
+
     def tick(self) -> Status:
         children = self.children
         if len(children) not in (2, 3):
@@ -283,6 +302,9 @@ class WhileDoElse(Control):
     the second (halting the third), else the third (halting the second) or fail."""
 
     __slots__ = ()
+
+    def verify(self) -> None:
+        _two_or_three(self)
 
     def tick(self) -> Status:
         children = self.children
@@ -319,6 +341,13 @@ class Switch(Control):
     def setup(self) -> None:
         self.running = -1
 
+    def verify(self) -> None:
+        if len(self.children) != self.cases + 1:
+            raise load_error(self, f"{self.cases} cases and the default need "
+                             f"{self.cases + 1} children, not {len(self.children)} (BT.CPP: "
+                             "Wrong number of children in SwitchNode; must be (num_cases + "
+                             "default))")
+
     def tick(self) -> Status:
         if len(self.children) != self.cases + 1:
             raise self._error("Wrong number of children in SwitchNode; must be (num_cases + "
@@ -353,6 +382,12 @@ class Switch(Control):
     def halt(self) -> None:
         self.running = -1
         super().halt()
+
+
+def _two_or_three(node: Node) -> None:
+    if len(node.children) not in (2, 3):
+        raise load_error(node, f"must have either 2 or 3 children, not {len(node.children)} "
+                         "(a condition, then, and optionally else)")
 
 
 def _same(left: str, right: str, enums: dict[str, int]) -> bool:

@@ -19,13 +19,14 @@ BehaviorTree.CPP 4.8, `xml_parsing.cpp` and `bt_factory.cpp`, its documentation'
 from __future__ import annotations
 
 import heapq
+import sys
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from bt_runtime import blackboard as bb
 from bt_runtime import script
 from bt_runtime.blackboard import ANY_TYPE, Blackboard, BlackboardError, Conversion, TypeInfo
-from bt_runtime.controls import CONTROLS
+from bt_runtime.controls import CONTROLS, Control
 from bt_runtime.decorators import DECORATORS, Decorator, SubTree
 from bt_runtime.leaves import BUILTIN_LEAVES, LEAVES
 from bt_runtime.leaves import Action as Action
@@ -43,7 +44,8 @@ from bt_runtime.nodes import TickError as TickError
 from bt_runtime.spec import FAILURE as FAILURE
 from bt_runtime.spec import IDLE as IDLE
 from bt_runtime.limits import MAX_NODES, MAX_TICKS_PER_TICK
-from bt_runtime.spec import MAX_DEPTH, POST_CONDITIONS, PRE_CONDITIONS, Tree
+from bt_runtime.spec import (MAX_DEPTH, POST_CONDITIONS, PRE_CONDITIONS, Element, Port, Tree,
+                             entry_ports)
 from bt_runtime.spec import RUNNING as RUNNING
 from bt_runtime.spec import SKIPPED as SKIPPED
 from bt_runtime.spec import SUCCESS as SUCCESS
@@ -127,6 +129,7 @@ class Engine:
         self.blackboard = Blackboard()
         self._tree = tree
         self._trees = dict(tree.trees)
+        self._entries: dict[str, Element] | None = None
         self._registry = registry
         self.root = self._build(self._trees[tree.main], 0, (tree.main,), self.blackboard)
 
@@ -233,22 +236,30 @@ class Engine:
         if spec.is_leaf:
             node = self._leaf(spec, uid, depth, board)
         else:
-            kind = NODES.get(spec.tag)
-            if kind is None:
-                raise self._error(spec, f"{spec.tag} is not a registered node (this runtime "
-                                  f"runs BT.CPP's built-ins: {', '.join(sorted(NODES))}, "
-                                  "SubTree, and the leaves a world binds)")
-            n = len(spec.children)
-            if issubclass(kind, Decorator) and n != 1:
-                raise self._error(spec, f"The node '{spec.tag}' must have exactly 1 child")
-            if n == 0:
-                raise self._error(spec, f"The node '{spec.tag}' must have 1 or more children")
-            node = kind(spec, uid, depth, self, [], board)
+            node = self._inner(spec, uid, depth, board)
         self._configure(node, spec)
         self.nodes[uid] = node
         node.setup()
         node.children.extend(self._build(c, depth + 1, stack, board) for c in spec.children)
         return node
+
+    def _ports(self, ident: str) -> tuple[Port, ...] | None:
+        """The ports the file's TreeNodesModel declares for `ident` (None: no entry), from
+        an index made once: a file may define thousands of trees."""
+        if self._entries is None:
+            self._entries = self._tree.entries()
+        entry = self._entries.get(ident)
+        return None if entry is None else entry_ports(entry)
+
+    def _inner(self, spec: Spec, uid: int, depth: int, board: Blackboard) -> Node:
+        """A control or decorator node: one of BT.CPP's built-ins, with its children."""
+        kind = NODES.get(spec.tag)
+        if kind is None:
+            raise self._error(spec, f"{spec.tag} is not a registered node (this runtime "
+                              f"runs BT.CPP's built-ins: {', '.join(sorted(NODES))}, "
+                              "SubTree, and the leaves a world binds)")
+        _count_children(self, spec, issubclass(kind, Decorator))
+        return kind(spec, uid, depth, self, [], board)
 
     def _leaf(self, spec: Spec, uid: int, depth: int, board: Blackboard) -> Node:
         builtin = BUILTIN_LEAVES.get(spec.tag)
@@ -266,7 +277,7 @@ class Engine:
             raise self._error(spec, f"leaf '{spec.tag}' is {declared}, but it is bound to "
                               f"{bound}")
         leaf = LEAVES[type(binding)](spec, uid, depth, self, [], board, binding)
-        model = self._tree.ports(spec.tag)
+        model = self._ports(spec.tag)
         provided = binding.ports if model is None else tuple(
             PortSpec(p.name, p.direction, _TYPES.get(p.type, ANY_TYPE), p.default)
             for p in model)
@@ -328,12 +339,16 @@ class Engine:
             raise self._error(spec, str(error)) from None
 
     def _script(self, spec: Spec, where: str, text: str) -> script.Script:
+        shown = text if len(text) <= 80 else text[:77] + "…"  # a script may be pages long
         try:
             return script.parse(text)
         except script.ScriptError as error:
-            raise self._error(spec, f"{spec.tag} '{spec.label}': the script {where}=\"{text}\" "
+            raise self._error(spec, f"{spec.tag} '{spec.label}': the script {where}=\"{shown}\" "
                               f"does not parse: {error.message} (column {error.column})"
                               ) from None
+        except RecursionError:  # a parser that recurses per parenthesis, on thousands
+            raise self._error(spec, f"{spec.tag} '{spec.label}': the script {where}="
+                              f"\"{shown}\" nests too deeply to parse") from None
 
     def _subtree(self, spec: Spec, uid: int, depth: int, stack: tuple[str, ...],
                  board: Blackboard) -> Node:
@@ -364,7 +379,7 @@ class Engine:
                               "boolean") from None
         child.autoremap = autoremap
         remapping = dict(node.inputs)
-        for port in self._tree.ports(ident) or ():
+        for port in self._ports(ident) or ():
             if port.name not in remapping and not autoremap:
                 if not port.default:
                     raise self._error(spec, f"In the <TreeNodesModel> the <Subtree ID=\"{ident}"
@@ -381,9 +396,111 @@ class Engine:
                 child.autoremap = autoremap
         self.nodes[uid] = node
         node.setup()
-        node.children.append(self._build(self._trees[ident], depth + 1, stack + (ident,),
-                                         child))
+        node.children.append(self._expand(ident, depth, stack, child))
         return node
+
+    def _expand(self, ident: str, depth: int, stack: tuple[str, ...], board: Blackboard
+                ) -> Node:
+        """The tree a SubTree names, built on the SubTree's blackboard `board`."""
+        return self._build(self._trees[ident], depth + 1, stack + (ident,), board)
+
+
+def _count_children(engine: Engine, spec: Spec, decorator: bool) -> None:
+    """BT.CPP's check of a control's or decorator's children, when it loads the file."""
+    n = len(spec.children)
+    if decorator and n != 1:
+        raise engine._error(spec, f"The node '{spec.tag}' must have exactly 1 child")
+    if n == 0:
+        raise engine._error(spec, f"The node '{spec.tag}' must have 1 or more children")
+
+
+def check(tree: Tree, path: str = "") -> tuple[tuple[str, int | None], ...]:
+    """Refuse, as a located `LoadError`, a tree that BT.CPP's factory would refuse to
+    build or that fails at its first tick whatever its leaves do, without a world: a
+    control or decorator with the wrong number of children, a port its built-in node
+    lacks or whose literal does not convert, a script that does not parse, a SubTree that
+    contains itself.  What only a world knows is left to it: a leaf of the user's own
+    (any kind, any port) and a custom control or decorator are accepted.
+
+    Every BehaviorTree of the file is checked, each once (a SubTree's tree is not copied
+    again: a file whose SubTrees double is checked in its own size).  Returns the SubTrees
+    that name a tree the file does not define, with their lines: BT.CPP builds those
+    when another file registered with the same factory defines them."""
+    return _Structure(tree, path).undefined
+
+
+class _Structure(Engine):
+    """The engine's building, for `check`: leaves bound to stand-ins, each tree built on
+    its own (a SubTree's tree stands in as one leaf, after the SubTrees were checked for
+    loops), and the nodes' own checks of what their first tick refuses (`Node.verify`)."""
+
+    def __init__(self, tree: Tree, path: str) -> None:
+        trees = dict(tree.trees)
+        self.undefined = tuple(dict.fromkeys(
+            (n.name, n.line) for _, root in tree.trees for n in root.walk()
+            if n.kind == "SubTree" and n.name not in trees))
+        _refuse_loops(tree, path)
+        # An undefined tree stands in as a leaf too, so that its SubTree's ports are checked.
+        tree = replace(tree, trees=(*tree.trees, *((i, _STAND_IN) for i in
+                                                   dict.fromkeys(i for i, _ in self.undefined))))
+        registry = Registry()
+        for _, root in tree.trees:
+            for spec in root.walk():
+                if spec.is_leaf and spec.tag not in BUILTINS:
+                    if spec.kind == "Condition":
+                        registry.condition(spec.tag, lambda leaf: False)
+                    elif spec.tag not in registry.bindings:
+                        registry.action(spec.tag, lambda leaf: FAILURE)
+        super().__init__(tree, registry, path=path, trace=False, max_nodes=sys.maxsize)
+        for ident, definition in tree.trees:
+            if ident != tree.main:
+                self._build(definition, 0, (ident,), Blackboard())
+        for node in self.nodes:
+            node.verify()
+
+    def _inner(self, spec: Spec, uid: int, depth: int, board: Blackboard) -> Node:
+        if spec.tag in NODES:
+            return super()._inner(spec, uid, depth, board)
+        decorator = spec.kind == "Decorator"
+        _count_children(self, spec, decorator)
+        node = (Decorator if decorator else Control)(spec, uid, depth, self, [], board)
+        node.manifest = None  # a node of the user's own: its ports are its own
+        return node
+
+    def _expand(self, ident: str, depth: int, stack: tuple[str, ...], board: Blackboard
+                ) -> Node:
+        return self._build(_STAND_IN, depth + 1, stack, board)
+
+
+_STAND_IN = Spec("AlwaysSuccess", "Action")
+
+
+def _refuse_loops(tree: Tree, path: str) -> None:
+    """Refuse a SubTree that contains itself, through any chain of SubTrees (a depth-first
+    search without recursion: a chain may be thousands of SubTrees long)."""
+    uses = {ident: [(n.name, n.line) for n in root.walk() if n.kind == "SubTree"]
+            for ident, root in tree.trees}
+    done: set[str] = set()
+    for start in dict.fromkeys((tree.main, *uses)):
+        if start in done:
+            continue
+        chain, todo = [start], [iter(uses[start])]
+        while todo:
+            step = next(todo[-1], None)
+            if step is None:
+                done.add(chain.pop())
+                todo.pop()
+                continue
+            name, line = step
+            if name in chain:
+                names = (*chain[chain.index(name):], name)
+                if len(names) > 8:  # a loop through thousands of SubTrees: its ends
+                    names = (*names[:3], f"… {len(names) - 5:,} more …", *names[-2:])
+                loop = " → ".join(names)
+                raise LoadError(f"SubTree '{name}' contains itself ({loop})", path, line)
+            if name in uses and name not in done:
+                chain.append(name)
+                todo.append(iter(uses[name]))
 
 
 def _port_name(name: str) -> bool:

@@ -137,6 +137,26 @@ class Node:
     def setup(self) -> None:
         """What BT.CPP's constructor does once the ports are set (subclasses)."""
 
+    def verify(self) -> None:
+        """Refuse, as a `LoadError`, what every tick of this node would refuse whatever
+        its children return (a wrong number of them, a literal threshold out of reach):
+        BT.CPP throws it at the node's first tick, a check of the file says it at once
+        (`bt_runtime.engine.check`; subclasses)."""
+
+    def literal(self, port: str, type: str) -> object | None:
+        """The value of `port` when the XML (or its default) writes it as a literal, else
+        None (a blackboard entry, known only when the tree runs)."""
+        text = self.inputs.get(port)
+        if text is None:
+            declared = self.manifest.get(port) if self.manifest is not None else None
+            text = None if declared is None else declared.default
+        if text is None or remapped_key(port, text) is not None:
+            return None
+        try:
+            return bb.from_string(text, type)
+        except Conversion:
+            return None  # refused when the ports are configured
+
     @property
     def name(self) -> str:
         return self.spec.name
@@ -341,10 +361,13 @@ def load_script(node: Node, port: str, missing: str, loaded: script.Script | Non
         raise node._error(missing) from None
     if (loaded.text if loaded is not None else "") == text:
         return loaded
+    shown = text if len(text) <= 80 else text[:77] + "…"  # a script may be pages long
     try:
         return script.parse(text)
-    except script.ScriptError as error:
-        message = f"the script '{text}' does not parse: {error.message} (column {error.column})"
+    except (script.ScriptError, RecursionError) as error:
+        message = (f"the script '{shown}' does not parse: {error.message} (column "
+                   f"{error.column})" if isinstance(error, script.ScriptError) else
+                   f"the script '{shown}' nests too deeply to parse")
         if loaded is None:
             raise load_error(node, message) from None
         raise node._error(message) from None

@@ -200,19 +200,34 @@ class Tree:
                         return entry
         return None
 
+    def entries(self) -> dict[str, Element]:
+        """Every `<TreeNodesModel>` entry by ID (the first where one is written twice), in
+        one pass over the file: for a reader that looks up many IDs."""
+        found: dict[str, Element] = {}
+        for part in self.document.parts if self.document else ():
+            if isinstance(part, Element) and part.tag == "TreeNodesModel":
+                for entry in part.children:
+                    ident = dict(entry.attributes).get("ID")
+                    if ident is not None:
+                        found.setdefault(ident, entry)
+        return found
+
     def ports(self, ident: str) -> tuple[Port, ...] | None:
         """The ports the `<TreeNodesModel>` declares for a node type (None: no entry)."""
         entry = self.model(ident)
-        if entry is None:
-            return None
-        found = []
-        for port in entry.children:
-            if port.tag in ("input_port", "output_port", "inout_port"):
-                attributes = dict(port.attributes)
-                found.append(Port(port.tag.removesuffix("_port"), attributes.get("name", ""),
-                                  attributes.get("type", ""), attributes.get("default"),
-                                  attributes.get("description", port.text)))
-        return tuple(found)
+        return None if entry is None else entry_ports(entry)
+
+
+def entry_ports(entry: Element) -> tuple[Port, ...]:
+    """The ports a `<TreeNodesModel>` entry declares."""
+    found = []
+    for port in entry.children:
+        if port.tag in ("input_port", "output_port", "inout_port"):
+            attributes = dict(port.attributes)
+            found.append(Port(port.tag.removesuffix("_port"), attributes.get("name", ""),
+                              attributes.get("type", ""), attributes.get("default"),
+                              attributes.get("description", port.text)))
+    return tuple(found)
 
 
 def leaf(kind: str, model_id: str, name: str) -> Node:

@@ -8,6 +8,7 @@ import re
 import sys
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from bt_synth.options import MAX_EDIT_WORK
 from btsynth.cli.arguments import model_arguments, positive
@@ -15,6 +16,9 @@ from btsynth.cli.commands import Commands
 from btsynth.cli.commands.model import run_model
 from btsynth.cli.files import read_labels, read_tree, write, write_json, write_picture
 from btsynth.errors import BtsynthError
+
+if TYPE_CHECKING:
+    from bt_runtime.spec import Tree
 
 
 def picture_arguments(parser: argparse.ArgumentParser) -> None:
@@ -81,6 +85,20 @@ def register(commands: Commands) -> None:
     convert_parser.set_defaults(run=convert)
 
 
+def read_checked(path: Path, labels: dict[str, str]) -> Tree:
+    """The tree in `path`, refused (a located error) where BT.CPP could not build it
+    whatever its leaves are (`bt_runtime.engine.check`).  A SubTree naming a tree no file
+    read defines is a note: BT.CPP builds it when another file registered with the same
+    factory defines it (its tutorial 7 loads a tree and its SubTrees from three files)."""
+    from bt_runtime.engine import check
+    tree = read_tree(path, labels)
+    for ident, line in check(tree, str(path)):
+        print(f"note: {path}:{line}: SubTree '{ident}' names no tree of this file or the "
+              "files it includes; BT.CPP builds it only where another file registered with "
+              "the same factory defines it", file=sys.stderr)
+    return tree
+
+
 def _max_width(args: argparse.Namespace) -> float:
     if not args.max_width > 0:
         raise BtsynthError(f"--max-width must be positive, not {args.max_width:g}")
@@ -93,7 +111,7 @@ def render(args: argparse.Namespace) -> int:
     from bt_runtime.labels import shown
     from bt_runtime.spec import Status, TreeError, select
     labels = read_labels(args.labels)
-    tree = read_tree(args.tree, labels)
+    tree = read_checked(args.tree, labels)
     status: dict[int, Status] = {}
     if args.state is not None:
         true = {a.strip() for a in re.findall(r"\([^()]*\)|[^,()]+", args.state)
@@ -119,7 +137,7 @@ def convert(args: argparse.Namespace) -> int:
     from bt_runtime.labels import shown
     from bt_runtime.spec import TreeError, to_tree_text, to_xml
     labels = read_labels(args.labels)
-    tree = read_tree(args.input, labels)
+    tree = read_checked(args.input, labels)
     suffix = args.output.suffix.lower()
     if suffix == ".xml":
         from bt_runtime.spec import with_include_paths
@@ -163,7 +181,7 @@ def diff(args: argparse.Namespace) -> int:
     from bt_runtime.labels import shown
     from bt_synth import diff, summary
     labels = read_labels(args.labels)
-    a, b = read_tree(args.a, labels), read_tree(args.b, labels)
+    a, b = read_checked(args.a, labels), read_checked(args.b, labels)
     diff.check_edit_work(a.root, b.root, args.max_edit_work)  # before any work
     solved = None
     if args.domain is not None:  # the trees' leaves bound as `simulate model` binds them
@@ -196,7 +214,8 @@ def diff(args: argparse.Namespace) -> int:
         "edits": [{"kind": e.kind, "a": e.a, "b": e.b, "a_label": e.a_label,
                    "b_label": e.b_label} for e in edits if e.kind != "match"]}}
     if solved is not None:
-        found = diff.behaviour(a, b, solved.mdp, solved.solution)
+        found = diff.behaviour(a, b, solved.mdp, solved.solution,
+                               (str(args.a), str(args.b)))
         sys.stdout.write(summary.behaviour(found, solved.mdp, args.only_differences))
         result["behaviour"] = found.as_json()
     if args.json is not None:
