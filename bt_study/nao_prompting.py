@@ -166,16 +166,17 @@ def study(prompting_xml: str, session_xml: str, world_toml: str, *, children: in
     session = from_xml(session_xml, paths[1])
     world = load_world(world_toml, paths[2])
     return study_trees(prompting, session, world, children=children, seed=seed,
-                       profiles=profiles)
+                       profiles=profiles, session_path=paths[1])
 
 
 def study_trees(prompting: Tree, session: Tree, world: World, *, children: int, seed: int,
                 profiles: Sequence[Profile] | None = None, progress: Progress = no_progress,
-                sources: dict[str, str] | None = None) -> Study:
+                sources: dict[str, str] | None = None, session_path: str = "") -> Study:
     """Run the study with the trees and world given (see the module docstring); `sources`
-    (e.g. where the prompting tree came from) goes into the results' settings."""
-    results = run_study(session_tree(session, prompting), world, children=children,
-                        seed=seed, profiles=profiles, progress=progress)
+    (e.g. where the prompting tree came from) goes into the results' settings; an error
+    about the session tree names `session_path`, its file."""
+    results = run_study(session_tree(session, prompting, session_path), world,
+                        children=children, seed=seed, profiles=profiles, progress=progress)
     if sources:
         results = replace(results, sources=dict(sources))
     return Study(results, figure(results), report(results))

@@ -16,7 +16,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from bt_runtime.spec import BUILTIN_LEAVES, LEAF, Node, Tree, expanded, model_id, select
+from bt_runtime.spec import (BUILTIN_LEAVES, LEAF, Node, Tree, TreeError, expanded,
+                             model_id, select)
 from bt_synth.errors import BudgetError
 from bt_synth.mdp import MDP
 from bt_synth.options import MAX_EDIT_WORK
@@ -290,16 +291,18 @@ def bind(tree: Tree, mdp: MDP) -> tuple[Tree, list[str]]:
         sorted(unknown)
 
 
-def policy(tree: Tree, mdp: MDP) -> tuple[np.ndarray, list[str | None], list[str]]:
+def policy(tree: Tree, mdp: MDP, path: str = ""
+           ) -> tuple[np.ndarray, list[str | None], list[str]]:
     """What `tree` does in every state of `mdp`: (S,) int64 the action it ticks where that
     action is available there (−1 elsewhere: the robot stops), the name of the leaf it
-    ticks in each state (None: none), and the leaves the model lacks (`bind`)."""
+    ticks in each state (None: none), and the leaves the model lacks (`bind`).  A node
+    one tick cannot evaluate is a `TreeError` located in `path`, the tree's file."""
     g = mdp.grounding
     variable = {"(" + " ".join(x) + ")": v for v, x in enumerate(g.atoms)}
     static = {"(" + " ".join(x) + ")" for x in g.static}
     actions = {x.text: i for i, x in enumerate(g.actions)}
     bound, unknown = bind(tree, mdp)
-    root = expanded(bound)  # its SubTrees inlined, as BT.CPP builds it
+    root = expanded(bound, path)  # its SubTrees inlined, as BT.CPP builds it
     chosen = np.full(mdp.n_states, -1, dtype=np.int64)
     picked: list[str | None] = []
     for s in range(mdp.n_states):
@@ -309,7 +312,10 @@ def policy(tree: Tree, mdp: MDP) -> tuple[np.ndarray, list[str | None], list[str
             v = variable.get(node.name)
             return node.name in static if v is None else bool(state >> v & 1)
 
-        _, running, _ = select(root, holds)
+        try:
+            _, running, _ = select(root, holds)
+        except TreeError as error:  # a node without a one-tick meaning, at its line
+            raise TreeError(error.message, path, error.line) from None
         picked.append((running.name or running.tag) if running is not None else None)
         index = actions.get(running.name) if running is not None else None
         if index is not None and mdp.available[index, s]:
@@ -317,15 +323,17 @@ def policy(tree: Tree, mdp: MDP) -> tuple[np.ndarray, list[str | None], list[str
     return chosen, picked, unknown
 
 
-def behaviour(a: Tree, b: Tree, mdp: MDP, solution: Solution) -> Behaviour:
+def behaviour(a: Tree, b: Tree, mdp: MDP, solution: Solution,
+              paths: tuple[str, str] = ("", "")) -> Behaviour:
     """What each tree does in every state of `mdp`, and what it is worth.  Where the task
-    is over (the policy has no action), the right thing is to do nothing."""
+    is over (the policy has no action), the right thing is to do nothing.  `paths` are
+    the trees' files, which an error about a tree names."""
     g = mdp.grounding
     actions = {x.text: i for i, x in enumerate(g.actions)}
     result = Behaviour()
     policies = []
-    for name, given in (("a", a), ("b", b)):
-        taken, picked, unknown = policy(given, mdp)
+    for name, given, path in (("a", a, paths[0]), ("b", b, paths[1])):
+        taken, picked, unknown = policy(given, mdp, path)
         if unknown:
             result.unknown[name] = unknown
         policies.append((taken, picked))

@@ -382,7 +382,7 @@ def run_session(prompting: Tree, session: Tree, world: World, *, profile: Profil
     `record`), within `limits`."""
     from bt_runtime.mocks.nao_session import session_tree
 
-    tree = session_tree(session, prompting)
+    tree = session_tree(session, prompting, path)
     rng = np.random.default_rng(seed)
     mode = first_mode or ("exploit", "explore")[int(rng.integers(2))]
     screen = first_screen or SCREENS[int(rng.integers(2))]

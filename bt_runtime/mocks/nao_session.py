@@ -58,19 +58,20 @@ def assessment_screens(first: str, n: int = 4) -> tuple[str, ...]:
     return tuple(first if i % 2 == 0 else other for i in range(n))
 
 
-def session_tree(session: Tree, prompting: Tree) -> Tree:
+def session_tree(session: Tree, prompting: Tree, path: str = "") -> Tree:
     """The session tree with `prompting`'s main tree as its `Prompting` SubTree (and the
-    prompting document's other trees alongside)."""
+    prompting document's other trees alongside); an error names `path`, the session's
+    file."""
     used = {n.name for _, root in session.trees for n in root.walk() if n.kind == "SubTree"}
     if PROMPTING not in used:
         raise TreeError(f'the session tree has no <SubTree ID="{PROMPTING}"/> to run the '
-                        f"prompting tree in")
+                        f"prompting tree in", path)
     inner = rename(prompting, PROMPTING)
     own = [(i, r) for i, r in session.trees if i != PROMPTING]  # a placeholder is replaced
     clash = {i for i, _ in own} & {i for i, _ in inner.trees}
     if clash:
         raise TreeError(f"the session and the prompting tree both define "
-                        f"{', '.join(sorted(clash))}")
+                        f"{', '.join(sorted(clash))}", path)
     return Tree(tuple(own) + inner.trees, session.main,
                 tuple(sorted(set(session.models) | set(inner.models))))
 

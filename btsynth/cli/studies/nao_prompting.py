@@ -49,6 +49,7 @@ def study(args: argparse.Namespace) -> int:
     try:
         result = study_trees(prompting, session, world, children=int(args.participants),
                              seed=args.seed, progress=meter.progress,
+                             session_path=str(args.session),
                              sources={"prompting": source, "session": shown(args.session),
                                       "world": "bt_runtime/mocks/nao_prompting_world.toml"
                                       + (f" with {shown(args.world)}" if args.world else "")})
