@@ -127,6 +127,8 @@ def parse_child(text: str) -> tuple[int | None, dict[str, float]]:
             continue
         key, sep, value = item.partition("=")
         key = key.strip().replace("-", "_")
+        if sep and (key in overrides or key == "seed" and seed is not None):
+            raise WorldError(f"{key} is given twice ('{text.strip()}')", "--child")
         if not sep:
             raise WorldError(f"'{item}' is not key=value (keys: seed, {', '.join(CHILD_KEYS)})",
                              "--child")

@@ -355,6 +355,8 @@ def parse_child(text: str) -> Profile:
                 or not 1 <= int(value) <= 5:
             raise TreeError(f"--child takes f_jatt=L,f_name=L with levels 1-5, not "
                             f"'{part}'")
+        if key in values:
+            raise TreeError(f"--child gives {key} twice ('{text}')")
         values[key] = int(value)
     if set(values) != {"f_jatt", "f_name"}:
         raise TreeError(f"--child needs both f_jatt and f_name, not '{text}'")

@@ -172,6 +172,9 @@ def _read_csv(text: str, path: str) -> list[tuple[str, ...]]:
     atoms = [_spelled(c) for c in header]
     if any(a == "()" for a in atoms):
         raise StatesError("every column of the header names an atom", path, header_line)
+    twice = next((a for k, a in enumerate(atoms) if a in atoms[:k]), None)
+    if twice is not None:
+        raise StatesError(f"two columns name {twice}", path, header_line)
     states = []
     for number, row in body:
         if len(row) != len(atoms):

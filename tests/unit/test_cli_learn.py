@@ -156,3 +156,13 @@ def test_the_output_rule_applies(tmp_path: Path, capsys: pytest.CaptureFixture[s
     assert status == 1 and "is an input of this run" in err
     status, _, err = run(["learn", str(demos), "-o", str(tmp_path / "t.svg")], capsys)
     assert status == 1 and "write the tree as .xml" in err
+
+
+def test_a_problem_without_its_domain_is_an_error(tmp_path: Path,
+                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    demos = tmp_path / "d.jsonl"
+    demos.write_text('{"true_atoms": ["(a)"], "action": "(x)"}\n')
+    status, _, err = run(["learn", str(demos), "--problem", str(demos), "-o",
+                          str(tmp_path / "t.xml")], capsys)
+    assert status == 1 and "a problem is read with its --domain (give both" in err
+    assert not (tmp_path / "t.xml").exists()

@@ -406,6 +406,19 @@ def test_child_traits_have_ranges(tmp_path: Path, capsys: pytest.CaptureFixture[
         "age=1e308 must lie in [0, 18]")
 
 
+@pytest.mark.parametrize("world,tree,child,message", [
+    ("gobot", GOBOT_TREE, "age=3,age=4", "--child: error: age is given twice"),
+    ("gobot", GOBOT_TREE, "seed=1 seed=2", "--child: error: seed is given twice"),
+    ("nao-prompting", SESSION_TREE, "f_jatt=2,f_name=3,f_jatt=4", "--child gives f_jatt twice"),
+    ("nao-imitation", IMITATION_TREE, "td,profile=asd", "--child gives profile twice"),
+])
+def test_a_child_trait_given_twice_is_an_error(world: str, tree: Path, child: str,
+                                               message: str, tmp_path: Path,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    """Which of two values a user meant is not btsynth's to guess (the last one won)."""
+    run(tmp_path, capsys, ["simulate", world, str(tree), "--child", child], 1, message)
+
+
 def test_json_out_never_holds_infinity() -> None:
     with pytest.raises(NonFiniteError, match=r"cannot write inf as JSON \(at steps\[1\]\.x\)"):
         json_text({"steps": [{"x": 1.0}, {"x": math.inf}]})
@@ -496,6 +509,9 @@ def test_csv_with_a_huge_field_or_cr_line_endings(tmp_path: Path,
     (tmp_path / "cr.csv").write_bytes(b"(p),(q)\r1,0\r0,1\r")
     out = run(tmp_path, capsys, ["simulate", "table", "t.xml", "cr.csv"], 0, "")
     assert "2 ticks at 10 Hz" in out
+    write(tmp_path, "twice.csv", "(p),(q),( p )\n1,0,0\n")
+    run(tmp_path, capsys, ["simulate", "table", "t.xml", "twice.csv"], 1,
+        "twice.csv:1: error: two columns name (p)")
 
 
 def test_a_symlink_loop_as_the_model(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -783,3 +799,25 @@ def test_a_study_never_replaces_a_folder_that_holds_a_world_it_imported(
     finally:
         os.chdir(old)
         sys.modules.pop("world", None)
+
+
+def test_compile_writes_only_what_its_suffix_names(tmp_path: Path,
+                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    """XML in a file named .png is no picture: compile refuses a suffix it does not write
+    (before any work), and --format names the kind for any name."""
+    write(tmp_path, "u.ppddl", unary(2))
+    for name in ("t.png", "t.svg", "tree"):
+        run(tmp_path, capsys, ["compile", "u.ppddl", "-o", name], 1,
+            f"{name}: compile writes a tree as .xml (BT.CPP 4), .tree or .dot")
+    run(tmp_path, capsys, ["compile", "u.ppddl", "-o", "tree", "--format", "xml"], 0, "",
+        outputs=("tree",))
+    assert (tmp_path / "tree").read_text(encoding="utf-8").startswith("<?xml")
+
+
+def test_fit_refuses_a_log_given_twice(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    log = write(tmp_path, "l.jsonl", '{"true_atoms": [], "action": "(a)", "episode": 0}\n')
+    os.symlink(log.name, tmp_path / "same.jsonl")
+    write(tmp_path, "u.ppddl", unary(2))
+    for again in ("l.jsonl", "same.jsonl", "./l.jsonl"):
+        run(tmp_path, capsys, ["fit", "u.ppddl", "l.jsonl", again, "-o", "f.ppddl"], 1,
+            "a log given twice would count its transitions twice")

@@ -87,6 +87,8 @@ def child_from_text(config: kid.Config, text: str, rng: np.random.Generator) -> 
         elif not sep or key not in ("profile", "age", "skill", "hand"):
             raise WorldError(f"--child takes td, asd or profile=, age=, skill=, hand= "
                                   f"pairs, not '{part}'")
+        if key in values:
+            raise WorldError(f"--child gives {key} twice ('{text}')")
         values[key] = value
     profile = values.get("profile", "asd")
     if profile not in config.profiles:

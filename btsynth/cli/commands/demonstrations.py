@@ -82,6 +82,9 @@ def learn(args: argparse.Namespace) -> int:
         raise BtsynthError(f"{args.output}: write the tree as .xml (BT.CPP v4) or .tree")
     if args.folds is not None and args.folds < 0:
         raise BtsynthError(f"--folds must be 0 (none) or at least 2, not {args.folds}")
+    if args.domain is None and getattr(args, "problem", None) is not None:
+        raise BtsynthError(f"--problem {args.problem}: a problem is read with its --domain "
+                           "(give both, or neither)")
     skipped: dict[str, int] = {}
     demos: list[Demonstration] = []
     for path in args.demos:

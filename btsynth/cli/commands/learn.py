@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -89,6 +90,12 @@ def fit(args: argparse.Namespace) -> int:
     if problem is not None and problem.suffix.lower() not in PPDDL_SUFFIXES:
         logs.insert(0, problem)
         problem = None
+    seen: dict[str, Path] = {}
+    for log in logs:
+        first = seen.setdefault(os.path.realpath(log), log)
+        if first is not log:
+            raise BtsynthError(f"{log}: is also the log {first}: a log given twice would "
+                               "count its transitions twice")
     result, _ = run_model(args, Stage.GROUND, args.domain, problem)
     transitions: list[Transition] = []
     skipped: dict[str, int] = {}

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Literal, overload
 
 from btsynth.cli.arguments import files_of, model_arguments, options_of, tree_arguments
 from btsynth.cli.commands import Commands
-from btsynth.cli.files import read_text, write, write_bytes, write_json
+from btsynth.cli.files import STDOUT, read_text, write, write_bytes, write_json
 from btsynth.cli.progress import Meter
 from btsynth.errors import BtsynthError
 
@@ -20,6 +20,10 @@ if TYPE_CHECKING:
 
 OBJECTIVE_CHECK_STATES = 100_000
 """`solve` also solves under the other objective (γ = 1 or 0.96) up to this many states."""
+
+
+TREE_SUFFIXES = (".xml", ".tree", ".dot")
+"""What `compile -o` writes, by suffix (anything else needs --format)."""
 
 
 def register(commands: Commands) -> None:
@@ -205,6 +209,12 @@ def compile_(args: argparse.Namespace) -> int:
     from bt_synth import build, ground, mdp, pipeline, summary
     if args.stop_after is None and args.output is None and args.report is None:
         raise BtsynthError("name the tree file with -o OUT (or a --report FILE)")
+    written = args.output.suffix.lower() if args.output is not None else ""
+    if args.output is not None and args.output != STDOUT and args.format is None \
+            and written not in TREE_SUFFIXES:
+        raise BtsynthError(f"{args.output}: compile writes a tree as .xml (BT.CPP 4), .tree "
+                           "or .dot, by the file's suffix or --format; `btsynth render` "
+                           "draws it as .svg, .png or .pdf")
     result, time_line = run_model(args, stage(args.stop_after, pipeline.Stage.TREE),
                                   args.domain, args.problem)
     if not isinstance(result, pipeline.Compiled):
@@ -222,7 +232,7 @@ def compile_(args: argparse.Namespace) -> int:
         return 0
     sys.stdout.write(summary.compiled(result, time_line))
     if args.output is not None:
-        kind = args.format or {".tree": "tree", ".dot": "dot"}.get(args.output.suffix, "xml")
+        kind = args.format or {".tree": "tree", ".dot": "dot"}.get(written, "xml")
         if kind == "dot":
             from bt_runtime.dot import to_dot  # draws: only for DOT
             text = to_dot(synthesis.tree)
