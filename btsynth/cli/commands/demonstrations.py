@@ -129,7 +129,7 @@ def learn(args: argparse.Namespace) -> int:
     text = to_tree_text(learned.tree) if suffix == ".tree" else to_xml(learned.tree)
     write(args.output, text)
     if args.output != STDOUT:
-        print(f"wrote {args.output} ({learned.nodes} nodes)")
+        print(f"wrote {args.output} ({learned.nodes} node{'' if learned.nodes == 1 else 's'})")
     if args.report is not None:
         data = _report(learned, compared, evaluation, skipped)
         if args.report.suffix.lower() == ".json":
@@ -155,8 +155,8 @@ def _evaluate(args: argparse.Namespace, demos: list[Demonstration], vocabulary: 
                   "several files, or records with session or episode ids)", file=sys.stderr)
             return None
         folds = min(FOLDS, len(sessions))
-    return learning.evaluate(demos, vocabulary, folds, rng, budget=budget, skip_unknown=args.skip_unknown, over=task[0],
-                             going=task[1])
+    return learning.evaluate(demos, vocabulary, folds, rng, budget=budget,
+                             skip_unknown=args.skip_unknown, over=task[0], going=task[1])
 
 
 def _counts(counts: dict[str, int]) -> str:

@@ -127,7 +127,8 @@ def render(args: argparse.Namespace) -> int:
     write_picture(args.output,
                   lambda: tree_svg(tree, short, status, args.title, arrangement, width),
                   lambda: to_dot(tree, short, status, args.title))
-    print(f"wrote {args.output} ({tree.counts()['total']} nodes)")
+    total = tree.counts()['total']
+    print(f"wrote {args.output} ({total} node{'' if total == 1 else 's'})")
     return 0
 
 
