@@ -821,3 +821,14 @@ def test_fit_refuses_a_log_given_twice(tmp_path: Path, capsys: pytest.CaptureFix
     for again in ("l.jsonl", "same.jsonl", "./l.jsonl"):
         run(tmp_path, capsys, ["fit", "u.ppddl", "l.jsonl", again, "-o", "f.ppddl"], 1,
             "a log given twice would count its transitions twice")
+
+
+def test_render_says_when_a_state_names_nothing_in_the_tree(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    run(tmp_path, capsys, ["render", str(GOBOT_TREE), "-o", "g.svg", "--state", "(((("], 1,
+        "--state ((((: the parentheses do not pair")
+    run(tmp_path, capsys, ["render", str(GOBOT_TREE), "-o", "g.svg", "--state", "(nope)"], 0,
+        "note: --state: (nope) names no leaf of this tree", outputs=("g.svg",))
+    err = run(tmp_path, capsys, ["render", str(GOBOT_TREE), "-o", "g.svg", "--state",
+                                 "(infant-activity moving-away)"], 0, "", outputs=("g.svg",))
+    assert "note" not in err

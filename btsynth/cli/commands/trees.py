@@ -117,6 +117,16 @@ def render(args: argparse.Namespace) -> int:
         true = {a.strip() for a in re.findall(r"\([^()]*\)|[^,()]+", args.state)
                 if a.strip()}
         true = {labels.get(a, a if a.startswith("(") else f"({a})") for a in true}
+        if args.state.count("(") != args.state.count(")"):
+            raise BtsynthError(f'--state {args.state}: the parentheses do not pair; write '
+                               'the true atoms as "(a b),(c)"')
+        named = {n.name for _, root in tree.trees for n in root.walk() if n.is_leaf}
+        unknown = sorted(true - named)
+        if unknown:
+            print(f"note: --state: {', '.join(unknown[:5])}"
+                  + (f" and {len(unknown) - 5} more" if len(unknown) > 5 else "")
+                  + " names no leaf of this tree (it holds, but nothing here reads it)",
+                  file=sys.stderr)
         try:
             _, _, status = select(tree.root, lambda node: node.name in true)
         except TreeError as error:  # located in this file (the picture is of its main tree)
