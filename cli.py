@@ -43,6 +43,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     btsynth's products are small and many, and on a shared machine BLAS threads cost
     ten times what they bring (bench/RESULTS.md)."""
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # read when numpy first loads
+    sys.setrecursionlimit(max(sys.getrecursionlimit(), 3000))  # bt_runtime.script.FRAMES
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["simulate"] and "--mock" in argv:
         where = argv.index("--mock")

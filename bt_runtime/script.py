@@ -25,7 +25,9 @@ chain counts once), and its left-to-right chains are evaluated in a loop, not a 
 Parentheses and a conditional's middle nest at most `MAX_NESTING` deep: BT.CPP reads 1024,
 but each level costs the parser ten to twelve Python frames, and a script may be parsed
 while a tree nested `bt_runtime.spec.MAX_DEPTH` deep is being ticked (a code port read from
-the blackboard), with under two hundred of Python's thousand frames left.
+the blackboard), with about 800 frames in use.  The command line raises Python's limit to
+`FRAMES` for that (3.11's Python-to-Python calls take no C stack); a program that keeps
+Python's default 1000 gets a located error where the stack would run out.
 """
 
 from __future__ import annotations
@@ -131,9 +133,12 @@ INT64 = (-(1 << 63), (1 << 63) - 1)
 MAX_OPERATORS = 256
 """Most operators in one expression (BT.CPP 4.8 refuses the 257th: "maximum operator nesting
 level exceeded"); an assignment, a conditional's `?` and a whole comparison chain count one."""
-MAX_NESTING = 8
+MAX_NESTING = 32
 """Most levels of parentheses and conditionals' middles, one inside another (real scripts
 use none or one or two)."""
+FRAMES = 3000
+"""The recursion limit the command line sets: the deepest tree (~800 frames) ticking a
+script of `MAX_NESTING` levels (~400) with room to spare."""
 
 
 def parse(text: str) -> Script:

@@ -141,6 +141,17 @@ def read_xml(path: Path) -> str:
                            f"(byte 0x{body[start]:02x})") from None
 
 
+def once_each(paths: list[Path], what: str) -> None:
+    """Refuse a file given twice (by its real path: `./x`, a symlink) where each one read
+    counts (`what`: "log", "file of demonstrations")."""
+    seen: dict[str, Path] = {}
+    for path in paths:
+        first = seen.setdefault(os.path.realpath(path), path)
+        if first is not path:
+            raise BtsynthError(f"{path}: is also the {what} {first}: given twice, it would "
+                               "count twice")
+
+
 def read_tree(path: Path, forms: dict[str, str] | None = None) -> Tree:
     """A .xml or .tree file; `forms` maps abbreviated leaf names to PPDDL forms."""
     from bt_runtime.labels import rename_leaves
@@ -339,13 +350,22 @@ def _temporary(target: Path) -> tuple[int, Path]:
     readable by its owner only, as `tempfile.mkstemp` makes one (without the 4 ms its
     imports add to every command's start-up)."""
     flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0)
+    base = short_name(target.name, 14)
     for _ in range(100):
-        name = target.with_name(f".{target.name}.{os.urandom(6).hex()}")
+        name = target.with_name(f".{base}.{os.urandom(6).hex()}")
         try:
             return os.open(name, flags, 0o600), name
         except FileExistsError:
             continue
     raise FileExistsError(errno.EEXIST, "no unused name for a temporary file", str(name))
+
+
+def short_name(name: str, added: int) -> str:
+    """`name`, cut so that `added` more bytes keep it within a file name's 255 (a temporary
+    file's name is the target's with a dot and a random part)."""
+    while len(name.encode("utf-8", "surrogateescape")) + added > 255:
+        name = name[:-1]
+    return name
 
 
 def write(path: Path, text: str) -> None:

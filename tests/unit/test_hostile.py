@@ -168,7 +168,7 @@ def test_subtrees_count_toward_the_depth_guard(tmp_path: Path,
 @pytest.mark.parametrize("code, message", [
     ("x := " + "(" * 150 + "1" + ")" * 150, "t.xml:2: error: Script 'Script': the script"),
     ("x := " + "(" * 150 + "1" + ")" * 150, "does not parse: parentheses and conditionals "
-     "nest more than 8 levels deep (column 14)"),
+     "nest more than 32 levels deep (column 38)"),
     ("x := " + "+".join(["1"] * 1000), "does not parse: maximum operator nesting level "
      "exceeded (column 517)"),
     ("x := " + "-" * 1000 + "1", "maximum operator nesting level exceeded (column 261)"),
@@ -721,6 +721,9 @@ def test_a_name_too_long_is_an_error(tmp_path: Path, capsys: pytest.CaptureFixtu
         f"{long}.xml: cannot use this path: File name too long")
     run(tmp_path, capsys, ["check", f"{long}.ppddl"], 1, "File name too long")
     run(tmp_path, capsys, ["study", "gobot", "--out", long], 1, "File name too long")
+    legal = "b" * 251  # with .xml, 255: its temporary file's name is cut to fit
+    run(tmp_path, capsys, ["compile", "u.ppddl", "-o", f"{legal}.xml"], 0, "",
+        outputs=(f"{legal}.xml",))
 
 
 def test_an_output_to_stdout_is_alone_there(tmp_path: Path,
@@ -764,8 +767,9 @@ def test_a_study_never_replaces_a_folder_that_holds_its_input(
 def test_a_study_never_replaces_a_folder_that_holds_a_world_it_imported(
         tmp_path: Path, capsys: pytest.CaptureFixture[str],
         monkeypatch: pytest.MonkeyPatch) -> None:
-    """A tree named inside `--condition` and a world's module are read during the study:
-    the folder is checked against them again before it is replaced."""
+    """A tree named in `--condition` is checked before the work, a file it includes is
+    read during the study: the folder is checked against it again before it is replaced;
+    a folder holding the current one (a world's module is imported from there) never is."""
     import sys
     monkeypatch.delitem(sys.modules, "world", raising=False)  # this test's own world.py
     monkeypatch.setattr(sys, "path", list(sys.path))
@@ -787,13 +791,20 @@ def test_a_study_never_replaces_a_folder_that_holds_a_world_it_imported(
                 assert "hand_written.xml, which this study reads" in capsys.readouterr().err
         (tmp_path / "hw.xml").write_bytes((work / "hand_written.xml").read_bytes())
         assert cli.main([*args, "--condition", "hw=../hw.xml", "--out", ".", "--force"]) == 1
-        assert "world.py, which this study reads" in capsys.readouterr().err  # at the end
+        assert "holds the current folder" in capsys.readouterr().err
         assert snapshot(work) == before
         assert cli.main([*args, "--condition", "hw=hand_written.xml", "--out", "r"]) == 0
         capsys.readouterr()
         (work / "r" / "hw.xml").write_bytes((work / "hand_written.xml").read_bytes())
         kept = snapshot(work / "r")
         assert cli.main([*args, "--condition", "hw=r/hw.xml", "--out", "r"]) == 1
+        assert "r/hw.xml, which this study reads" in capsys.readouterr().err
+        # Read during the run (an <include> of the tree): refused before the swap.
+        (work / "inc.xml").write_text(
+            '<root BTCPP_format="4" main_tree_to_execute="Main"><include path="r/hw.xml"/>'
+            '<BehaviorTree ID="Main"><SubTree ID="TurnTaking"/></BehaviorTree></root>',
+            encoding="utf-8")
+        assert cli.main([*args, "--condition", "hw=inc.xml", "--out", "r", "--force"]) == 1
         assert "r/hw.xml, which this study reads" in capsys.readouterr().err
         assert snapshot(work / "r") == kept
     finally:
@@ -820,7 +831,10 @@ def test_fit_refuses_a_log_given_twice(tmp_path: Path, capsys: pytest.CaptureFix
     write(tmp_path, "u.ppddl", unary(2))
     for again in ("l.jsonl", "same.jsonl", "./l.jsonl"):
         run(tmp_path, capsys, ["fit", "u.ppddl", "l.jsonl", again, "-o", "f.ppddl"], 1,
-            "a log given twice would count its transitions twice")
+            "is also the log l.jsonl: given twice, it would count twice")
+    write(tmp_path, "d.jsonl", '{"true_atoms": ["(a)"], "action": "(x)"}\n')
+    run(tmp_path, capsys, ["learn", "d.jsonl", "./d.jsonl", "-o", "t.xml"], 1,
+        "is also the file of demonstrations d.jsonl: given twice, it would count twice")
 
 
 def test_render_says_when_a_state_names_nothing_in_the_tree(
@@ -832,3 +846,40 @@ def test_render_says_when_a_state_names_nothing_in_the_tree(
     err = run(tmp_path, capsys, ["render", str(GOBOT_TREE), "-o", "g.svg", "--state",
                                  "(infant-activity moving-away)"], 0, "", outputs=("g.svg",))
     assert "note" not in err
+
+
+def test_a_study_folder_is_replaced_only_as_it_was_written(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str],
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """A study's folder may be written again, unless a file in it is not one the manifest
+    lists with its SHA-256 (added, edited, a symlink): then only --force replaces it."""
+    monkeypatch.chdir(tmp_path)
+    base = ["study", "gobot", "--participants", "2", "--phase-minutes", "0.1", "--out", "s"]
+
+    def study(*extra: str) -> tuple[int, str]:
+        status = cli.main([*base, *extra])
+        err = capsys.readouterr().err
+        assert "Traceback" not in err
+        return status, err
+
+    assert study()[0] == 0
+    folder = tmp_path / "s"
+    written = snapshot(folder)
+    assert study()[0] == 0  # as written: replaced
+    assert snapshot(folder) == written  # the same seed, the same bytes
+    for change in ("add", "edit", "link"):
+        if change == "add":
+            (folder / "sub").mkdir()
+            (folder / "sub" / "mine.txt").write_text("notes\n", encoding="utf-8")
+        elif change == "edit":
+            (folder / "report.md").write_text("my edits\n", encoding="utf-8")
+        else:
+            os.symlink(tmp_path / "elsewhere", folder / "link")
+        kept = snapshot(folder)
+        status, err = study()
+        assert status == 1
+        assert "s: holds files the study there did not write, or has changed since (" in err
+        assert {"add": "sub/mine.txt", "edit": "report.md", "link": "link"}[change] in err
+        assert snapshot(folder) == kept and (change != "link" or (folder / "link").is_symlink())
+        assert study("--force")[0] == 0
+        assert snapshot(folder) == written

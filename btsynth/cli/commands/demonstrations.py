@@ -75,7 +75,7 @@ def learn(args: argparse.Namespace) -> int:
     from bt_runtime.spec import to_tree_text, to_xml
     from bt_synth import learn as learning
     from btsynth.cli.commands.learn import read_demonstrations
-    from btsynth.cli.files import STDOUT, read_text, write, write_json
+    from btsynth.cli.files import STDOUT, once_each, read_text, write, write_json
 
     suffix = args.output.suffix.lower()
     if args.output != STDOUT and suffix not in (".xml", ".tree"):
@@ -85,13 +85,15 @@ def learn(args: argparse.Namespace) -> int:
     if args.domain is None and getattr(args, "problem", None) is not None:
         raise BtsynthError(f"--problem {args.problem}: a problem is read with its --domain "
                            "(give both, or neither)")
+    once_each(list(args.demos), "file of demonstrations")
     skipped: dict[str, int] = {}
     demos: list[Demonstration] = []
     for path in args.demos:
         demos += read_demonstrations(read_text(path), str(path), skipped)
     if not demos:
-        raise BtsynthError("the files hold no demonstration (observed atoms and the action "
-                           "taken)" + (f"; left out: {_counts(skipped)}" if skipped else ""))
+        raise BtsynthError(f"{', '.join(map(str, args.demos))}: the files hold no "
+                           "demonstration (observed atoms and the action taken)"
+                           + (f"; left out: {_counts(skipped)}" if skipped else ""))
     budget = int(args.orders)
     over: list[int] = []
     going: list[int] = []

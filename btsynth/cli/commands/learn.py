@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,7 +20,7 @@ from typing import TYPE_CHECKING, Any
 from btsynth.cli.arguments import MAX_PRIOR, MIN_PRIOR, model_arguments, positive
 from btsynth.cli.commands import Commands
 from btsynth.cli.commands.model import run_model
-from btsynth.cli.files import PPDDL_SUFFIXES, read_text, write, write_bytes, write_json
+from btsynth.cli.files import PPDDL_SUFFIXES, once_each, read_text, write, write_bytes, write_json
 from btsynth.cli.progress import Meter
 from btsynth.errors import BtsynthError
 from btsynth.precision import JSONInputError, read_json
@@ -90,12 +89,7 @@ def fit(args: argparse.Namespace) -> int:
     if problem is not None and problem.suffix.lower() not in PPDDL_SUFFIXES:
         logs.insert(0, problem)
         problem = None
-    seen: dict[str, Path] = {}
-    for log in logs:
-        first = seen.setdefault(os.path.realpath(log), log)
-        if first is not log:
-            raise BtsynthError(f"{log}: is also the log {first}: a log given twice would "
-                               "count its transitions twice")
+    once_each(logs, "log")
     result, _ = run_model(args, Stage.GROUND, args.domain, problem)
     transitions: list[Transition] = []
     skipped: dict[str, int] = {}

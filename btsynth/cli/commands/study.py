@@ -37,8 +37,10 @@ def register(commands: Commands, argv: Sequence[str] = ()) -> None:
         sub.add_argument("--seed", type=seed, default=0, help="the study's seed (default 0)")
         sub.add_argument("--out", type=Path, required=True, metavar="DIR",
                          help="the folder to write results.json, figures and report.md to "
-                              "(written as a whole; a folder of other files is refused)")
+                              "(written as a whole; a folder of other files, or of a "
+                              "study's files since changed, is refused)")
         sub.add_argument("--force", action="store_true",
-                         help="replace --out even when it holds files a study did not write")
+                         help="replace --out even when it holds files a study did not "
+                              "write, or has changed since")
         module.add_arguments(sub)
         sub.set_defaults(run=module.study)

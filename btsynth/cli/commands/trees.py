@@ -120,6 +120,10 @@ def render(args: argparse.Namespace) -> int:
         if args.state.count("(") != args.state.count(")"):
             raise BtsynthError(f'--state {args.state}: the parentheses do not pair; write '
                                'the true atoms as "(a b),(c)"')
+        try:
+            _, _, status = select(tree.root, lambda node: node.name in true)
+        except TreeError as error:  # located in this file (the picture is of its main tree)
+            raise TreeError(error.message, str(args.tree), error.line) from None
         named = {n.name for _, root in tree.trees for n in root.walk() if n.is_leaf}
         unknown = sorted(true - named)
         if unknown:
@@ -127,10 +131,6 @@ def render(args: argparse.Namespace) -> int:
                   + (f" and {len(unknown) - 5} more" if len(unknown) > 5 else "")
                   + " names no leaf of this tree (it holds, but nothing here reads it)",
                   file=sys.stderr)
-        try:
-            _, _, status = select(tree.root, lambda node: node.name in true)
-        except TreeError as error:  # located in this file (the picture is of its main tree)
-            raise TreeError(error.message, str(args.tree), error.line) from None
     short = shown(labels)
     arrangement = Arrangement(args.layout)
     width = _max_width(args)

@@ -106,31 +106,70 @@ def _holds_input(out: Path, inputs: list[str]) -> None:
 
 
 def _check_out(out: Path, force: bool, inputs: list[Path]) -> None:
-    _holds_input(out, [os.path.realpath(p) for p in inputs if p.is_file()])
+    # An input by its real path, and a symlink to one by its own place (it would go too).
+    _holds_input(out, [os.path.realpath(p) for p in inputs if p.is_file()]
+                 + [os.path.join(os.path.realpath(p.parent), p.name) for p in inputs
+                    if p.is_symlink()])
+    here = os.path.realpath(os.getcwd())
+    if _inside(here, os.path.realpath(out)):
+        raise BtsynthError(f"{out}: holds the current folder ({here}); a study replaces its "
+                           "folder as a whole: run it from elsewhere or write it to another "
+                           "folder")
     if out.exists() and not out.is_dir():
         raise BtsynthError(f"{out}: cannot write the study there: not a folder")
-    if out.is_dir() and any(out.iterdir()) and not (out / MANIFEST).exists() and not force:
-        raise BtsynthError(f"{out}: holds files a study did not write; choose an empty or "
-                           "new folder (--force replaces it)")
+    if out.is_dir() and any(out.iterdir()) and not force:
+        if not (out / MANIFEST).exists():
+            raise BtsynthError(f"{out}: holds files a study did not write; choose an empty or "
+                               "new folder (--force replaces it)")
+        changed = _not_as_written(out)
+        if changed:
+            shown = ", ".join(changed[:3]) + (f" and {len(changed) - 3} more"
+                                              if len(changed) > 3 else "")
+            raise BtsynthError(f"{out}: holds files the study there did not write, or has "
+                               f"changed since ({shown}); a study replaces its folder as a "
+                               "whole: move them, or --force replaces them")
     parent = Path(os.path.realpath(out)).parent  # Path.resolve raises on a symlink loop
     above = next(p for p in (out.parent, *out.parent.parents, parent) if p.exists())
     if not above.is_dir():
         raise BtsynthError(f"{out}: cannot write the study there: {above} is a file, not a "
                            "folder")
+    from btsynth.cli.files import short_name
     parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=parent, prefix=f".{out.name}."):
+    with tempfile.TemporaryDirectory(dir=parent, prefix=f".{short_name(out.name, 10)}."):
         pass
+
+
+def _not_as_written(out: Path) -> list[str]:
+    """The files of a study's folder that its manifest does not list with their SHA-256:
+    added by someone, or changed (a manifest that cannot be read lists nothing)."""
+    listed: dict[str, str] = {}
+    try:
+        for line in (out / MANIFEST).read_text(encoding="utf-8").splitlines():
+            digest, _, name = line.partition("  ")
+            listed[name] = digest
+    except (OSError, UnicodeDecodeError):
+        listed = {}
+    found = []
+    for path in sorted(out.rglob("*")):
+        name = path.relative_to(out).as_posix()
+        if name == MANIFEST or path.is_dir() and not path.is_symlink():
+            continue
+        if path.is_symlink() or not path.is_file() or name not in listed or \
+                hashlib.sha256(path.read_bytes()).hexdigest() != listed[name]:
+            found.append(name)
+    return found
 
 
 def write_study(out: Path, files: Mapping[str, bytes]) -> None:
     """Write a study's folder as a whole (see the module docstring); never over a file
     the run has read (a tree named in a `--condition`, a world's module)."""
-    from btsynth.cli.files import READ
+    from btsynth.cli.files import READ, short_name
     _holds_input(out, sorted(READ) + _modules())
     out = Path(os.path.realpath(out))
     manifest = "".join(f"{hashlib.sha256(data).hexdigest()}  {name}\n"
                        for name, data in sorted(files.items()))
-    staging = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.new."))
+    stem = short_name(out.name, 14)  # ".", ".new." and mkdtemp's 8 characters
+    staging = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{stem}.new."))
     try:
         for name, data in files.items():
             (staging / name).parent.mkdir(parents=True, exist_ok=True)
@@ -152,7 +191,7 @@ def write_study(out: Path, files: Mapping[str, bytes]) -> None:
     finally:
         shutil.rmtree(staging, ignore_errors=True)  # the earlier study, after a swap
     for kind in ("new", "old"):  # what studies killed while writing here left
-        for left in out.parent.glob(f".{glob.escape(out.name)}.{kind}.*"):
+        for left in out.parent.glob(f".{glob.escape(stem)}.{kind}.*"):
             if left.is_dir() and not left.is_symlink():
                 shutil.rmtree(left, ignore_errors=True)
 
