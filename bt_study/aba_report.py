@@ -23,6 +23,7 @@ from bt_study.aba import LABELS, PAPER_ACCURACY, PREDICTORS, Results, Study
 from bt_study.aba_results import Confusion, Spread, StyleResult
 from bt_study.figures import STYLE, Rendered, render
 from bt_synth.fit import rewrite
+from bt_synth.options import discount_text
 from btsynth.precision import json_text
 
 NAMES = {
@@ -153,7 +154,7 @@ def report(results: Results, figure_name: str = "aba.svg") -> str:
            f"Model `{results.domain}` (written tree {results.written_nodes} "
            f"nodes), objective "
            + ("expected total reward (`--discount 1`)" if settings.discount == 1 else
-              f"discount {settings.discount:.12g}")
+              f"discount {discount_text(settings.discount)}")
            + f"; seed {settings.seed}; Dirichlet({settings.prior:g}) prior for `fit`.\n",
            f"![accuracy, convergence, confusion]({figure_name})\n",
            "## Table I from the compiled tree\n",

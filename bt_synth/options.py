@@ -17,6 +17,13 @@ from enum import Enum
 
 from ppddl.dialect import STRICT, Dialect
 
+
+def discount_text(discount: float) -> str:
+    """A discount as it reads back exactly: `0.96`, `1`, `0.9999999999999999` (the
+    shortest text of the float, where `:g` would print that last one as 1)."""
+    text = repr(float(discount))
+    return text[:-2] if text.endswith(".0") else text
+
 MAX_STATES = 2**20
 """Largest state space built unless `--max-states` says otherwise."""
 MAX_GROUND = 1_000_000

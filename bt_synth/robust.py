@@ -65,6 +65,7 @@ import numpy as np
 from bt_synth.errors import ModelError, SolverError
 from bt_synth.mdp import MDP
 from bt_synth.model_numbers import Catalogue, Node
+from bt_synth.options import discount_text
 from bt_synth.solve import TIE_TOLERANCE, Solution, evaluate_policy
 from btsynth.errors import BtsynthError
 
@@ -407,7 +408,7 @@ def solve(model: IntervalMDP, discount: float, start: np.ndarray | None = None) 
     from `start` (the point model's policy, or the first selectable action)."""
     mdp = model.mdp
     if not 0 < discount < 1:
-        raise SolverError(f"--robust needs a discount below 1 (not {discount:.12g}): the "
+        raise SolverError(f"--robust needs a discount below 1 (not {discount_text(discount)}): the "
                           "worst case over the intervals may never end")
     S, A = mdp.n_states, mdp.n_actions
     P = len(model.pair_action)

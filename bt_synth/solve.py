@@ -27,7 +27,7 @@ import numpy as np
 
 from bt_synth.errors import SolverError
 from bt_synth.mdp import MDP
-from bt_synth.options import DISCOUNT, EPSILON, Solver
+from bt_synth.options import DISCOUNT, EPSILON, Solver, discount_text
 
 if TYPE_CHECKING:
     import scipy.sparse as sp
@@ -358,8 +358,9 @@ class _Stacked:
         needed = math.log(residual / threshold) / -math.log(self.gamma)
         if needed > MAX_SWEEPS:
             raise SolverError(f"plain value iteration cannot solve this at discount "
-                              f"{self.gamma:.12g}: it would need about {needed:,.0f} sweeps "
-                              f"(the residual shrinks by γ a sweep; at most {MAX_SWEEPS:,}); "
+                              f"{discount_text(self.gamma)}: it would need about "
+                              f"{needed:,.0f} sweeps (the residual shrinks by γ a sweep; at "
+                              f"most {MAX_SWEEPS:,}); "
                               "the default solver (modified policy iteration) and "
                               "--solver pi solve it exactly")
 

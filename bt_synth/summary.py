@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from bt_synth.options import discount_text
 from bt_synth.pipeline import Compiled, RobustCompiled, Run, assumption
 
 if TYPE_CHECKING:
@@ -33,7 +34,7 @@ def objective(discount: float) -> str:
     """The objective a discount stands for, in words."""
     if discount == 1:
         return "expected total reward (discount 1: every policy ends)"
-    return f"expected discounted reward, discount {discount:.12g}"
+    return f"expected discounted reward, discount {discount_text(discount)}"
 
 
 def solution(run: Run, mdp: MDP, solved: Solution, time: str, every_state: bool = False,
@@ -49,7 +50,7 @@ def solution(run: Run, mdp: MDP, solved: Solution, time: str, every_state: bool 
     residual = "" if solved.residual != solved.residual else \
         f", residual {solved.residual:.3g}"
     lines.append(f"solver {solved.solver}: {solved.iterations} iterations{residual}, "
-                 f"discount {solved.discount:.12g}, epsilon {solved.epsilon:g}")
+                 f"discount {discount_text(solved.discount)}, epsilon {solved.epsilon:g}")
     lines.append(f"objective: {objective(solved.discount)}")
     if other is not None:
         discount, flips = other
@@ -60,7 +61,7 @@ def solution(run: Run, mdp: MDP, solved: Solution, time: str, every_state: bool 
                 f"note: the objective decides the answer: under the {objective(discount)} the "
                 f"optimal action changes in {len(flips)} of {mdp.n_states} states, e.g. in "
                 f"{' '.join(mdp.true_atoms(s)) or '(nothing true)'} from "
-                f"{names[int(solved.policy[s])]} (--discount {discount:.12g} to see it)")
+                f"{names[int(solved.policy[s])]} (--discount {discount_text(discount)} to see it)")
         else:
             lines.append(f"note: under the {objective(discount)} the same actions are optimal")
     if mdp.initial is not None:

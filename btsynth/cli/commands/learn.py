@@ -304,8 +304,9 @@ def sensitivity(args: argparse.Namespace) -> int:
     found = analysis.sensitivity(result, _texts(result), verify=not args.no_verify,
                                  progress=meter.progress)
     meter.done()
-    sys.stdout.write(f"discount {found.discount:.12g}: the interval of each number in which the "
-                     f"solved policy stays optimal, {analysis.HELD}\n")
+    from bt_synth.options import discount_text
+    sys.stdout.write(f"discount {discount_text(found.discount)}: the interval of each number "
+                     f"in which the solved policy stays optimal, {analysis.HELD}\n")
     sys.stdout.write(analysis.describe(found, None if args.all else 20))
     failed = [i.number.where for i in found.intervals if i.verified is False]
     if failed:

@@ -88,7 +88,9 @@ def simulate(args: argparse.Namespace) -> int:
     mean = float(returns.mean())
     error = float(returns.std(ddof=1) / math.sqrt(len(returns))) if len(returns) > 1 else 0.0
     value = float(solution.values[start])
-    kind = "total" if solution.discount == 1 else f"discounted (γ = {solution.discount:.12g})"
+    from bt_synth.options import discount_text
+    kind = "total" if solution.discount == 1 else \
+        f"discounted (γ = {discount_text(solution.discount)})"
     cut = f", at most {horizon} steps each" if horizon else ""
     print(f"{len(returns)} episodes{cut}: mean {kind} return {mean:.4f} ± {error:.4f} (s.e.; "
           f"successors sampled, each step's expected reward); solve's value of the start "

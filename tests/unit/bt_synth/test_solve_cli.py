@@ -129,7 +129,7 @@ def test_value_iteration_that_cannot_end_is_refused(capsys: pytest.CaptureFixtur
     """Plain value iteration shrinks its residual by γ a sweep: near γ = 1 it would run for
     days, so it is refused at its first sweep with the solvers that take such a discount;
     those solve the same model at once, and plain value iteration still runs where it ends."""
-    for discount in ("0.999999999999", "0.99999"):
+    for discount in ("0.999999999999", "0.99999", "0.9999999999999999"):
         status, _, err = run(["solve", GOBOT, "--solver", "vi", "--discount", discount],
                              capsys)
         assert status == 1
