@@ -43,12 +43,8 @@ class Files:
         size = os.stat(path).st_size
         if self.max_mb is not None and size > self.max_mb * 1_000_000:
             raise self._over(f"the file is {size / 1e6:,.1f} MB, over")
-        READ.add(os.path.realpath(path))
-        with open(path, "rb") as source:
-            if self.max_mb is None:
-                return source.read()
-            data = source.read(int(self.max_mb * 1_000_000) + 1)
-        if len(data) > self.max_mb * 1_000_000:
+        data = read_at_most(path, self.max_mb)
+        if data is None:
             raise self._over("the file (not a regular file: a device, a pipe?) is over")
         return data
 
@@ -87,16 +83,26 @@ def read_text(path: Path) -> str:
     return decode(read_bytes(path))
 
 
+def read_at_most(path: str | Path, limit_mb: float | None) -> bytes | None:
+    """The file's bytes, read up to one byte past `limit_mb` megabytes (None: all), so that
+    a device or a pipe is bounded too; None where it is over the limit.  The file is
+    counted among the run's reads (`READ`)."""
+    READ.add(os.path.realpath(path))
+    with open(path, "rb") as source:
+        if limit_mb is None:
+            return source.read()
+        data = source.read(int(limit_mb * 1_000_000) + 1)
+    return None if len(data) > limit_mb * 1_000_000 else data
+
+
 def read_bytes(path: Path) -> bytes:
     """A file's bytes, within the run's limit (see `read_text`)."""
     limit = _LIMIT_MB[0]
     try:
-        READ.add(os.path.realpath(path))
-        with open(path, "rb") as source:
-            data = source.read() if limit is None else source.read(int(limit * 1e6) + 1)
+        data = read_at_most(path, limit)
     except OSError as error:
         raise BtsynthError(f"{path}: cannot read: {error.strerror}") from None
-    if limit is not None and len(data) > limit * 1e6:
+    if data is None:
         raise BtsynthError(f"{path}: the file is over the limit of {limit:g} MB; "
                            "--max-file-size MB raises the limit, --max-file-size 0 lifts it")
     return data
